@@ -1,0 +1,1 @@
+//! Conformance helpers. (Being written.)

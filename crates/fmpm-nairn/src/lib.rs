@@ -1,0 +1,1 @@
+//! NairnMPM XML input → [`fmpm::Model`]. (Being written.)

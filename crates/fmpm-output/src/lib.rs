@@ -1,0 +1,1 @@
+//! Archive writers. (Being written.)

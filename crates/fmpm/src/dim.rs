@@ -1,0 +1,105 @@
+//! The spatial dimension as a type: one generic code path for 2D and 3D.
+//!
+//! Engine types take `D: Dim`. Plane strain, plane stress (and later axisymmetry) run on [`D2`];
+//! 3D runs on [`D3`]. Anything that must be a fixed-size array is an associated type, because
+//! stable Rust does no arithmetic on const parameters (see `shared/style.md`, B2).
+
+use std::fmt::Debug;
+use std::ops::{Index, IndexMut};
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for super::D2 {}
+    impl Sealed for super::D3 {}
+}
+
+/// A spatial dimension: 2 or 3.
+pub trait Dim: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
+    /// Number of spatial axes, used as a value (loop bound, stride) only.
+    const N: usize;
+    /// A point or vector: `[f64; N]`.
+    type Vector: Copy
+        + Default
+        + Debug
+        + PartialEq
+        + Send
+        + Sync
+        + Index<usize, Output = f64>
+        + IndexMut<usize>
+        + AsRef<[f64]>
+        + AsMut<[f64]>;
+    /// Integer indices along each axis (cells or nodes): `[usize; N]`.
+    type Index: Copy
+        + Default
+        + Debug
+        + PartialEq
+        + Eq
+        + Send
+        + Sync
+        + Index<usize, Output = usize>
+        + IndexMut<usize>
+        + AsRef<[usize]>;
+
+    /// The vector with the first `N` entries of `v` (the rest is ignored).
+    fn from3(v: [f64; 3]) -> Self::Vector;
+    /// The vector padded with zeros to three components.
+    fn to3(v: &Self::Vector) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        out[..Self::N].copy_from_slice(v.as_ref());
+        out
+    }
+}
+
+/// Two dimensions (plane strain, plane stress; axisymmetric later).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct D2;
+
+/// Three dimensions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct D3;
+
+impl Dim for D2 {
+    const N: usize = 2;
+    type Vector = [f64; 2];
+    type Index = [usize; 2];
+    fn from3(v: [f64; 3]) -> [f64; 2] {
+        [v[0], v[1]]
+    }
+}
+
+impl Dim for D3 {
+    const N: usize = 3;
+    type Vector = [f64; 3];
+    type Index = [usize; 3];
+    fn from3(v: [f64; 3]) -> [f64; 3] {
+        v
+    }
+}
+
+/// Dot product of two vectors.
+#[inline(always)]
+pub fn dot<D: Dim>(a: &D::Vector, b: &D::Vector) -> f64 {
+    let mut s = 0.0;
+    for k in 0..D::N {
+        s += a[k] * b[k];
+    }
+    s
+}
+
+/// `a += s * b`.
+#[inline(always)]
+pub fn axpy<D: Dim>(a: &mut D::Vector, s: f64, b: &D::Vector) {
+    for k in 0..D::N {
+        a[k] += s * b[k];
+    }
+}
+
+/// `s * a`.
+#[inline(always)]
+pub fn scaled<D: Dim>(s: f64, a: &D::Vector) -> D::Vector {
+    let mut out = *a;
+    for k in 0..D::N {
+        out[k] *= s;
+    }
+    out
+}

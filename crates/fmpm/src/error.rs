@@ -1,0 +1,63 @@
+//! Errors: [`ModelError`] before the first step, [`RunError`] during the run.
+
+/// The model cannot be turned into a simulation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A value is out of its allowed range or inconsistent with another.
+    #[error("{what}: {problem}")]
+    Invalid {
+        /// What the value is (names the model field and, where known, the input element).
+        what: String,
+        /// What is wrong and what was expected.
+        problem: String,
+    },
+    /// A combination NairnMPM itself rejects, or one the engine does not support yet.
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+impl ModelError {
+    /// Shorthand for [`ModelError::Invalid`].
+    pub fn invalid(what: impl Into<String>, problem: impl Into<String>) -> Self {
+        ModelError::Invalid {
+            what: what.into(),
+            problem: problem.into(),
+        }
+    }
+}
+
+/// The run stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// A particle value became NaN or infinite.
+    #[error("particle {particle} has a non-finite {quantity} at step {step} (t = {time:e}) after {stage}")]
+    NonFinite {
+        /// 1-based particle number.
+        particle: usize,
+        /// Which value.
+        quantity: &'static str,
+        /// Step number.
+        step: u64,
+        /// Time at the start of the step (internal units).
+        time: f64,
+        /// The stage that produced it.
+        stage: &'static str,
+    },
+    /// Too many particles left the grid.
+    #[error("{count} particles have left the grid (limit {limit}); last was particle {particle} at step {step} (t = {time:e})")]
+    LeftGrid {
+        /// Particles that have left so far.
+        count: usize,
+        /// The allowed number.
+        limit: usize,
+        /// 1-based number of the last particle that left.
+        particle: usize,
+        /// Step number.
+        step: u64,
+        /// Time at the start of the step.
+        time: f64,
+    },
+    /// An archive could not be written.
+    #[error("archive: {0}")]
+    Archive(String),
+}

@@ -1,0 +1,51 @@
+//! # fmpm: a material point method engine
+//!
+//! Data flows one way: **input file → [`model::Model`] → [`Simulation`] → archives**. A reader
+//! (such as `fmpm-nairn` for NairnMPM XML) fills a plain-data model in one consistent unit
+//! system; [`Simulation::new`] validates it and builds the particles ([`particles::ParticleSet`],
+//! a structure of arrays), the padded regular grid ([`grid::RegularGrid`]) with its nodal fields,
+//! the velocity BCs and the shape-function buffers ([`shape::ShapeBuffers`]).
+//! [`Simulation::run`] advances it to the end time and hands archives to an
+//! [`ArchiveSink`]; the engine writes no files itself.
+//!
+//! ## The time step
+//!
+//! [`step::step`] runs the stages of NairnMPM's task list, each in its own module:
+//! 1. [`step::initialize`]
+//! 2. [`step::extrapolate_mass_and_momentum`]
+//! 3. [`step::post_extrapolation`]
+//! 4. [`step::update_strains_first`]
+//! 5. [`step::extrapolate_grid_forces`]
+//! 6. [`step::post_force_extrapolation`]
+//! 7. [`step::update_momenta`]
+//! 8. [`step::update_particles`]
+//! 9. [`step::update_strains_last`]
+//! 10. [`step::reset_elements`]
+//!
+//! ## Dimensions
+//!
+//! One generic code path: types take `D: `[`Dim`] ([`D2`] for plane strain and plane stress,
+//! [`D3`] for 3D). Particle tensors are 3×3 in every analysis.
+
+#![warn(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
+
+pub mod bcs;
+pub mod dim;
+pub mod error;
+pub mod function;
+pub mod generation;
+pub mod global;
+pub mod grid;
+pub mod materials;
+pub mod model;
+pub mod particles;
+pub mod shape;
+pub mod simulation;
+pub mod step;
+pub mod strain;
+
+pub use dim::{Dim, D2, D3};
+pub use error::{ModelError, RunError};
+pub use model::Model;
+pub use simulation::{AnySimulation, ArchiveSink, NoArchives, Simulation};

@@ -1,0 +1,260 @@
+//! NairnMPM Type 1: isotropic, linear elastic, small strain, hypoelastic.
+//!
+//! Incremental update with a first-order rotation correction on the old stress
+//! (`nairnmpm-behaviour.md` §6.1). With dε = sym(Δu) (engineering shears) and
+//! dω = skew(Δu):
+//!
+//! σ̃ ← σ̃ + C̃ dε + R(dω, σ̃_old), e.g. in 2D σ̃_xx += dσ̃_xx − dω σ̃_xy,
+//! σ̃_yy += dσ̃_yy + dω σ̃_xy, σ̃_xy += dτ̃ + ½dω(σ̃_xx − σ̃_yy),
+//!
+//! where C̃ = C/ρ0 is the plane-strain, plane-stress or 3D isotropic stiffness. The work per unit
+//! mass is w += ½ Σ (σ̃_old + σ̃_new)_k dε_k. F is advanced by F ← (I + Δu)F for output only.
+
+use super::{flatten, mat_mul, PointState};
+use crate::error::ModelError;
+use crate::model::{Analysis, LinearElastic};
+use crate::particles::voigt::*;
+
+/// Runtime Type 1 material (specific stiffnesses).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IsotropicElastic {
+    /// ρ0.
+    pub rho: f64,
+    /// Young's modulus.
+    pub e: f64,
+    /// Poisson's ratio.
+    pub nu: f64,
+    analysis: Analysis,
+    /// In-plane C11/ρ0 (plane strain, plane stress or 3D λ+2G).
+    c11: f64,
+    /// In-plane C12/ρ0.
+    c12: f64,
+    /// G/ρ0.
+    c66: f64,
+    /// λ/ρ0 for the plane-strain σ_zz.
+    lambda: f64,
+}
+
+impl IsotropicElastic {
+    /// Derives the specific stiffnesses.
+    pub fn new(m: &LinearElastic, analysis: Analysis) -> Result<Self, ModelError> {
+        let what = format!("Material '{}'", m.name);
+        if !(m.rho > 0.0) {
+            return Err(ModelError::invalid(
+                what,
+                format!("rho = {}: expected > 0", m.rho),
+            ));
+        }
+        if !(m.e > 0.0) {
+            return Err(ModelError::invalid(
+                what,
+                format!("E = {}: expected > 0", m.e),
+            ));
+        }
+        if !(m.nu > -1.0 && m.nu < 0.5) {
+            return Err(ModelError::invalid(
+                what,
+                format!("nu = {}: expected -1 < nu < 0.5", m.nu),
+            ));
+        }
+        let (e, nu, rho) = (m.e, m.nu, m.rho);
+        let g = e / (2.0 * (1.0 + nu));
+        let lambda = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+        let (c11, c12) = match analysis {
+            Analysis::PlaneStress => (e / (1.0 - nu * nu), e * nu / (1.0 - nu * nu)),
+            Analysis::PlaneStrain | Analysis::ThreeD => {
+                (e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu)), lambda)
+            }
+        };
+        Ok(IsotropicElastic {
+            rho,
+            e,
+            nu,
+            analysis,
+            c11: c11 / rho,
+            c12: c12 / rho,
+            c66: g / rho,
+            lambda: lambda / rho,
+        })
+    }
+
+    /// Dilatational wave speed sqrt((K + 4G/3)/ρ).
+    pub fn wave_speed(&self) -> f64 {
+        let g = self.e / (2.0 * (1.0 + self.nu));
+        (2.0 * g * (1.0 - self.nu) / (self.rho * (1.0 - 2.0 * self.nu))).sqrt()
+    }
+
+    /// One incremental update.
+    #[inline]
+    pub fn update(&self, du: &[[f64; 3]; 3], st: &mut PointState) {
+        let mut df = flatten(du);
+        df[0] += 1.0;
+        df[4] += 1.0;
+        df[8] += 1.0;
+        st.def_grad = mat_mul(&df, &st.def_grad);
+        let old = st.stress;
+        if self.analysis.is_3d() {
+            self.update_3d(du, st, &old);
+        } else {
+            self.update_2d(du, st, &old);
+        }
+    }
+
+    fn update_2d(&self, du: &[[f64; 3]; 3], st: &mut PointState, old: &[f64; 6]) {
+        let (dexx, deyy) = (du[0][0], du[1][1]);
+        let dgxy = du[0][1] + du[1][0];
+        let dw = du[1][0] - du[0][1];
+        let dsxx = self.c11 * dexx + self.c12 * deyy;
+        let dsyy = self.c12 * dexx + self.c11 * deyy;
+        let dtau = self.c66 * dgxy;
+        let s = &mut st.stress;
+        s[XX] = old[XX] + dsxx - dw * old[XY];
+        s[YY] = old[YY] + dsyy + dw * old[XY];
+        s[XY] = old[XY] + dtau + 0.5 * dw * (old[XX] - old[YY]);
+        match self.analysis {
+            Analysis::PlaneStrain => s[ZZ] = old[ZZ] + self.lambda * (dexx + deyy),
+            _ => {
+                let dezz = -self.nu / (1.0 - self.nu) * (dexx + deyy);
+                st.def_grad[8] *= 1.0 + dezz;
+            }
+        }
+        st.work +=
+            0.5 * ((old[XX] + s[XX]) * dexx + (old[YY] + s[YY]) * deyy + (old[XY] + s[XY]) * dgxy);
+    }
+
+    fn update_3d(&self, du: &[[f64; 3]; 3], st: &mut PointState, o: &[f64; 6]) {
+        let de = [
+            du[0][0],
+            du[1][1],
+            du[2][2],
+            du[1][2] + du[2][1],
+            du[0][2] + du[2][0],
+            du[0][1] + du[1][0],
+        ];
+        let (wxy, wxz, wyz) = (
+            du[1][0] - du[0][1],
+            du[2][0] - du[0][2],
+            du[2][1] - du[1][2],
+        );
+        let tr = de[0] + de[1] + de[2];
+        let two_g = 2.0 * self.c66;
+        let lam = self.c12;
+        let r = [
+            -wxy * o[XY] - wxz * o[XZ],
+            wxy * o[XY] - wyz * o[YZ],
+            wxz * o[XZ] + wyz * o[YZ],
+            0.5 * (wxy * o[XZ] + wxz * o[XY] + wyz * (o[YY] - o[ZZ])),
+            0.5 * (-wxy * o[YZ] + wxz * (o[XX] - o[ZZ]) + wyz * o[XY]),
+            0.5 * (wxy * (o[XX] - o[YY]) - wxz * o[YZ] - wyz * o[XZ]),
+        ];
+        let s = &mut st.stress;
+        for k in 0..3 {
+            s[k] = o[k] + lam * tr + two_g * de[k] + r[k];
+        }
+        for k in 3..6 {
+            s[k] = o[k] + self.c66 * de[k] + r[k];
+        }
+        st.work += 0.5 * (0..6).map(|k| (o[k] + s[k]) * de[k]).sum::<f64>();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn material(analysis: Analysis) -> IsotropicElastic {
+        IsotropicElastic::new(
+            &LinearElastic {
+                name: "m".into(),
+                rho: 1.5e-3,
+                e: 1e6,
+                nu: 0.33,
+                alpha: 0.0,
+            },
+            analysis,
+        )
+        .unwrap()
+    }
+
+    fn uniaxial(eps: f64) -> [[f64; 3]; 3] {
+        let mut du = [[0.0; 3]; 3];
+        du[0][0] = eps;
+        du
+    }
+
+    #[test]
+    fn plane_strain_uniaxial_strain_gives_lame_stresses() {
+        let m = material(Analysis::PlaneStrain);
+        let mut st = PointState::default();
+        let eps = 1e-4;
+        m.update(&uniaxial(eps), &mut st);
+        let (e, nu, rho) = (1e6, 0.33, 1.5e-3);
+        let lambda = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+        let g = e / (2.0 * (1.0 + nu));
+        assert!(((st.stress[XX] * rho) - (lambda + 2.0 * g) * eps).abs() < 1e-9);
+        assert!(((st.stress[YY] * rho) - lambda * eps).abs() < 1e-9);
+        assert!(((st.stress[ZZ] * rho) - lambda * eps).abs() < 1e-9);
+        // w = ½ σ ε per unit mass for a single linear step.
+        assert!((st.work * rho - 0.5 * (lambda + 2.0 * g) * eps * eps).abs() < 1e-12);
+    }
+
+    #[test]
+    fn plane_stress_uniaxial_stress_has_zero_szz_and_poisson_contraction() {
+        let m = material(Analysis::PlaneStress);
+        let mut st = PointState::default();
+        // Uniaxial stress: εyy = −ν εxx.
+        let mut du = uniaxial(1e-4);
+        du[1][1] = -0.33e-4;
+        m.update(&du, &mut st);
+        assert!((st.stress[XX] * 1.5e-3 - 1e6 * 1e-4).abs() < 1e-9);
+        assert!(st.stress[YY].abs() < 1e-9);
+        assert_eq!(st.stress[ZZ], 0.0);
+        // ε_zz = −ν/(1−ν)(εxx + εyy) = −ν εxx for uniaxial stress.
+        assert!((st.def_grad[8] - 1.0 + 0.33e-4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rigid_rotation_rotates_an_existing_stress_without_changing_its_invariants() {
+        for analysis in [Analysis::PlaneStrain, Analysis::ThreeD] {
+            let m = material(analysis);
+            let mut st = PointState::default();
+            st.stress[XX] = 100.0;
+            // A small spin dω about z: Δu = [[0, −θ], [θ, 0]].
+            let theta = 1e-6;
+            let mut du = [[0.0; 3]; 3];
+            du[0][1] = -theta;
+            du[1][0] = theta;
+            m.update(&du, &mut st);
+            let trace = st.stress[XX] + st.stress[YY];
+            assert!((trace - 100.0).abs() < 1e-9, "{analysis:?}: trace {trace}");
+            assert!(
+                (st.stress[XY] - 100.0 * theta).abs() < 1e-12,
+                "{analysis:?}: σxy {}",
+                st.stress[XY]
+            );
+        }
+    }
+
+    #[test]
+    fn three_d_hydrostatic_strain_gives_bulk_pressure() {
+        let m = material(Analysis::ThreeD);
+        let mut st = PointState::default();
+        let eps = 1e-5;
+        let mut du = [[0.0; 3]; 3];
+        for (k, row) in du.iter_mut().enumerate() {
+            row[k] = eps;
+        }
+        m.update(&du, &mut st);
+        let k_bulk = 1e6 / (3.0 * (1.0 - 2.0 * 0.33));
+        for k in 0..3 {
+            assert!((st.stress[k] * 1.5e-3 - 3.0 * k_bulk * eps).abs() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn wave_speed_is_dilatational() {
+        // TwoDisks: E = 1 MPa, ν = 0.33, ρ = 1.5 g/cm³ → c = 31428 mm/s (spec §5.1).
+        let c = material(Analysis::PlaneStrain).wave_speed();
+        assert!((c - 31428.0).abs() < 1.0, "c = {c}");
+    }
+}

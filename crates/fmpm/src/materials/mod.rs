@@ -1,0 +1,115 @@
+//! Constitutive models behind one closed enum.
+//!
+//! The strain-update stages call [`Material::update`] once per particle with the velocity
+//! gradient increment Δu = L_p Δt_s (3×3; in 2D the out-of-plane row and column are zero and the
+//! material supplies ε_zz or σ_zz as the analysis requires). The enum is matched once per
+//! particle; each arm is a monomorphic kernel. Later models (plasticity, viscoelasticity, rigid
+//! materials, per-material damping) add arms here.
+
+mod isotropic;
+mod mooney;
+
+pub use isotropic::IsotropicElastic;
+pub use mooney::MooneyRivlinMaterial;
+
+use crate::error::ModelError;
+use crate::model::{Analysis, MaterialSpec};
+
+/// The state a constitutive update reads and writes, copied out of the particle arrays.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointState {
+    /// Total specific stress σ̃ (Voigt xx, yy, zz, yz, xz, xy).
+    pub stress: [f64; 6],
+    /// Specific pressure (Type 8).
+    pub pressure: f64,
+    /// Deformation gradient, row-major.
+    pub def_grad: [f64; 9],
+    /// Left Cauchy–Green tensor (Type 8), Voigt.
+    pub b: [f64; 6],
+    /// Volume ratio J.
+    pub j: f64,
+    /// Specific work energy.
+    pub work: f64,
+}
+
+impl Default for PointState {
+    fn default() -> Self {
+        PointState {
+            stress: [0.0; 6],
+            pressure: 0.0,
+            def_grad: crate::particles::IDENTITY9,
+            b: crate::particles::IDENTITY6,
+            j: 1.0,
+            work: 0.0,
+        }
+    }
+}
+
+/// A material ready for the time step (constants derived, specific moduli).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Material {
+    /// NairnMPM Type 1.
+    IsotropicElastic(IsotropicElastic),
+    /// NairnMPM Type 8.
+    MooneyRivlin(MooneyRivlinMaterial),
+}
+
+impl Material {
+    /// Derives the runtime material from its specification.
+    pub fn new(spec: &MaterialSpec, analysis: Analysis) -> Result<Self, ModelError> {
+        match spec {
+            MaterialSpec::LinearElastic(m) => Ok(Material::IsotropicElastic(
+                IsotropicElastic::new(m, analysis)?,
+            )),
+            MaterialSpec::MooneyRivlin(m) => Ok(Material::MooneyRivlin(MooneyRivlinMaterial::new(
+                m, analysis,
+            )?)),
+        }
+    }
+
+    /// Reference density ρ0.
+    pub fn density(&self) -> f64 {
+        match self {
+            Material::IsotropicElastic(m) => m.rho,
+            Material::MooneyRivlin(m) => m.rho,
+        }
+    }
+
+    /// Dilatational wave speed with the initial properties (used for the CFL time step in every
+    /// analysis, plane stress included, as NairnMPM does).
+    pub fn wave_speed(&self) -> f64 {
+        match self {
+            Material::IsotropicElastic(m) => m.wave_speed(),
+            Material::MooneyRivlin(m) => m.wave_speed(),
+        }
+    }
+
+    /// One constitutive update with velocity-gradient increment `du`.
+    #[inline]
+    pub fn update(&self, du: &[[f64; 3]; 3], state: &mut PointState, def_grad_terms: usize) {
+        match self {
+            Material::IsotropicElastic(m) => m.update(du, state),
+            Material::MooneyRivlin(m) => m.update(du, state, def_grad_terms),
+        }
+    }
+}
+
+/// Row-major 3×3 product a·b.
+#[inline(always)]
+pub(crate) fn mat_mul(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
+    let mut c = [0.0; 9];
+    for i in 0..3 {
+        for j in 0..3 {
+            c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
+        }
+    }
+    c
+}
+
+/// Row-major form of a 3×3 array.
+#[inline(always)]
+pub(crate) fn flatten(m: &[[f64; 3]; 3]) -> [f64; 9] {
+    [
+        m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
+    ]
+}

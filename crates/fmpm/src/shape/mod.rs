@@ -1,0 +1,235 @@
+//! Shape functions: each particle's nodes, weights S_ip and gradients G_ip = ∇S_ip, computed
+//! once per step from the start-of-step positions into reused buffers.
+//!
+//! Every family is a tensor product of one 1D function of the natural-coordinate distance
+//! t = ξ_p − ξ_i between particle and node (nodes are 2 natural units apart), see
+//! `nairnmpm-behaviour.md` §4. The candidates are the nodes at ξ_i = −3, −1, 1, 3 relative to
+//! the particle's cell; a node is included when |t| is below the family's cutoff on every axis.
+//! The gradient is ∂S/∂x_a = (dS_a/dt)(2/h_a) Π_{b≠a} S_b.
+//!
+//! Later families (CPDI) plug in here: they fill the same buffers from a particle's corners.
+
+mod b2gimp;
+mod b2spline;
+mod classic;
+mod ugimp;
+
+use crate::dim::Dim;
+use crate::grid::RegularGrid;
+use crate::model::ShapeFunction;
+use rayon::prelude::*;
+
+/// Natural coordinates of the four candidate nodes along one axis, relative to the cell, and
+/// their node offsets from the cell's lower node.
+const CANDIDATES: [(f64, isize); 4] = [(-3.0, -1), (-1.0, 0), (1.0, 1), (3.0, 2)];
+
+/// 1D weights along one axis for one particle.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AxisWeights {
+    /// Number of included nodes.
+    pub count: usize,
+    /// Node offsets from the cell's lower node (−1..2).
+    pub offset: [isize; 4],
+    /// Weight s(t).
+    pub s: [f64; 4],
+    /// Derivative ds/dξ_p (natural units).
+    pub ds: [f64; 4],
+}
+
+impl AxisWeights {
+    #[inline(always)]
+    fn push(&mut self, offset: isize, s: f64, ds: f64) {
+        self.offset[self.count] = offset;
+        self.s[self.count] = s;
+        self.ds[self.count] = ds;
+        self.count += 1;
+    }
+}
+
+impl ShapeFunction {
+    /// The most nodes one particle can touch along one axis.
+    pub fn nodes_per_axis(self) -> usize {
+        match self {
+            ShapeFunction::Classic => 2,
+            ShapeFunction::UGimp | ShapeFunction::B2Spline => 3,
+            ShapeFunction::B2Gimp => 4,
+        }
+    }
+
+    /// 1D weights at natural coordinate `xi` ∈ [−1, 1] for a particle of natural half-width
+    /// `ell` (= 1/n for n points per cell side).
+    #[inline]
+    pub fn axis_weights(self, xi: f64, ell: f64) -> AxisWeights {
+        let mut w = AxisWeights::default();
+        match self {
+            ShapeFunction::Classic => {
+                for &(node, off) in &CANDIDATES[1..3] {
+                    let (s, ds) = classic::weight(xi, node);
+                    w.push(off, s, ds);
+                }
+            }
+            family => {
+                for &(node, off) in &CANDIDATES {
+                    let t = xi - node;
+                    let included = match family {
+                        ShapeFunction::UGimp => ugimp::weight(t, ell),
+                        ShapeFunction::B2Spline => b2spline::weight(t),
+                        ShapeFunction::B2Gimp => b2gimp::weight(t, ell),
+                        ShapeFunction::Classic => unreachable!("handled above"),
+                    };
+                    if let Some((s, ds)) = included {
+                        w.push(off, s, ds);
+                    }
+                }
+            }
+        }
+        w
+    }
+}
+
+/// Per-particle node lists, weights and gradients, with a fixed stride per family.
+#[derive(Debug, Clone)]
+pub struct ShapeBuffers<D: Dim> {
+    /// Slots per particle.
+    pub stride: usize,
+    /// Number of nodes each particle includes.
+    pub count: Vec<u16>,
+    /// Node numbers, `stride` per particle.
+    pub node: Vec<u32>,
+    /// S_ip, `stride` per particle.
+    pub s: Vec<f64>,
+    /// G_ip = ∇S_ip, `stride` per particle.
+    pub g: Vec<D::Vector>,
+}
+
+impl<D: Dim> ShapeBuffers<D> {
+    /// Buffers for `n` particles with shape family `shape`.
+    pub fn new(shape: ShapeFunction, n: usize) -> Self {
+        let stride = shape.nodes_per_axis().pow(D::N as u32);
+        ShapeBuffers {
+            stride,
+            count: vec![0; n],
+            node: vec![0; n * stride],
+            s: vec![0.0; n * stride],
+            g: vec![D::Vector::default(); n * stride],
+        }
+    }
+
+    /// The included nodes of particle `p` with their S and G.
+    #[inline(always)]
+    pub fn of(&self, p: usize) -> (&[u32], &[f64], &[D::Vector]) {
+        let start = p * self.stride;
+        let end = start + self.count[p] as usize;
+        (
+            &self.node[start..end],
+            &self.s[start..end],
+            &self.g[start..end],
+        )
+    }
+
+    /// Fills the buffers for every particle from its position, cell and half-size.
+    pub fn compute(
+        &mut self,
+        shape: ShapeFunction,
+        grid: &RegularGrid<D>,
+        position: &[D::Vector],
+        cell: &[u32],
+        half_size: &[D::Vector],
+    ) {
+        let stride = self.stride;
+        self.count
+            .par_iter_mut()
+            .zip(self.node.par_chunks_mut(stride))
+            .zip(self.s.par_chunks_mut(stride))
+            .zip(self.g.par_chunks_mut(stride))
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(p, (((count, nodes), s), g))| {
+                *count = particle_shape::<D>(
+                    shape,
+                    grid,
+                    &position[p],
+                    cell[p] as usize,
+                    &half_size[p],
+                    nodes,
+                    s,
+                    g,
+                ) as u16;
+            });
+    }
+}
+
+/// Computes one particle's nodes, S and G; returns the node count.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn particle_shape<D: Dim>(
+    shape: ShapeFunction,
+    grid: &RegularGrid<D>,
+    x: &D::Vector,
+    cell: usize,
+    half: &D::Vector,
+    nodes: &mut [u32],
+    s_out: &mut [f64],
+    g_out: &mut [D::Vector],
+) -> usize {
+    let idx = grid.cell_indices(cell);
+    let mut axes = [AxisWeights::default(); 3];
+    let mut scale = [0.0; 3];
+    for a in 0..D::N {
+        let lo = grid.min[a] + idx[a] as f64 * grid.h[a];
+        let hi = grid.min[a] + (idx[a] + 1) as f64 * grid.h[a];
+        let xi = (2.0 * x[a] - lo - hi) / grid.h[a];
+        let ell = 2.0 * half[a] / grid.h[a];
+        axes[a] = shape.axis_weights(xi, ell);
+        scale[a] = 2.0 / grid.h[a];
+    }
+    let base = grid.node_number(&idx) as isize;
+    let mut k = 0;
+    let (nz, zw) = if D::N == 3 {
+        (axes[2].count, axes[2])
+    } else {
+        (1, AxisWeights::default())
+    };
+    for iz in 0..nz {
+        let (sz, dsz, oz) = if D::N == 3 {
+            (
+                zw.s[iz],
+                zw.ds[iz],
+                zw.offset[iz] * grid.node_stride[2.min(D::N - 1)] as isize,
+            )
+        } else {
+            (1.0, 0.0, 0)
+        };
+        for iy in 0..axes[1].count {
+            let (sy, dsy) = (axes[1].s[iy], axes[1].ds[iy]);
+            let oy = axes[1].offset[iy] * grid.node_stride[1] as isize;
+            for ix in 0..axes[0].count {
+                let (sx, dsx) = (axes[0].s[ix], axes[0].ds[ix]);
+                nodes[k] = (base + axes[0].offset[ix] + oy + oz) as u32;
+                s_out[k] = sx * sy * sz;
+                let mut g = D::Vector::default();
+                g[0] = dsx * scale[0] * sy * sz;
+                g[1] = sx * dsy * scale[1] * sz;
+                if D::N == 3 {
+                    g[2 % D::N] = sx * sy * dsz * scale[2];
+                }
+                g_out[k] = g;
+                k += 1;
+            }
+        }
+    }
+    k
+}
+
+/// sign(t) as NairnMPM uses it: +1 for t > 0, −1 otherwise.
+#[inline(always)]
+fn sign(t: f64) -> f64 {
+    if t > 0.0 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+#[cfg(test)]
+mod tests;

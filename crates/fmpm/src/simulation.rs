@@ -1,0 +1,507 @@
+//! Turning a [`Model`] into a runnable [`Simulation`], and the run loop with its archive schedule.
+
+use std::time::Duration;
+
+use crate::bcs::{GridBcs, ParticleLoads, SymmetryPlane};
+use crate::dim::{Dim, D2, D3};
+use crate::error::{ModelError, RunError};
+use crate::generation::generate_particles;
+use crate::grid::{NodalFields, RegularGrid};
+use crate::materials::Material;
+use crate::model::{
+    Analysis, Damping, GlobalQuantity, GlobalQuantitySpec, LeaveLimit, Model, OutputUnits,
+    QuantityFilter, ShapeFunction, StrainUpdate,
+};
+use crate::particles::ParticleSet;
+use crate::shape::ShapeBuffers;
+
+/// The method options the time step reads, resolved from the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Method {
+    /// Analysis type.
+    pub analysis: Analysis,
+    /// Shape-function family.
+    pub shape: ShapeFunction,
+    /// Strain-update method.
+    pub strain_update: StrainUpdate,
+    /// Terms in the incremental deformation gradient.
+    pub def_grad_terms: usize,
+    /// Constant damping.
+    pub damping: Damping,
+}
+
+/// Time and step count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clock {
+    /// Time at the start of the next step (an accumulated sum, as NairnMPM keeps it).
+    pub time: f64,
+    /// Steps done.
+    pub step: u64,
+    /// The time step.
+    pub dt: f64,
+    /// The run continues while `time <= max_time`.
+    pub max_time: f64,
+}
+
+/// What is archived and how (output layers read this).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArchivePlan {
+    /// Global archive columns, in order, with particle filters resolved.
+    pub global: Vec<ResolvedQuantity>,
+    /// `GlobalArchiveTime`; `None` writes global rows with the particle archives.
+    pub global_interval: Option<f64>,
+    /// `ArchiveTime`; `None` archives only the first and last steps.
+    pub particle_interval: Option<f64>,
+    /// `ArchiveRoot`.
+    pub root: String,
+    /// Output unit scaling.
+    pub units: OutputUnits,
+}
+
+/// A global column with its filter resolved to particles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResolvedQuantity {
+    /// As the model asked for it.
+    pub spec: GlobalQuantitySpec,
+    /// For `pt=` filters: the 0-based particle chosen at setup.
+    pub particle: Option<usize>,
+}
+
+impl ResolvedQuantity {
+    /// The column name, with NairnMPM's filter suffix (` mat N`, ` pt N`).
+    pub fn column_name(&self) -> String {
+        let base = self.spec.quantity.name();
+        match (self.spec.filter, self.particle) {
+            (_, Some(p)) => format!("{base} pt {}", p + 1),
+            (QuantityFilter::Material(m), _) => format!("{base} mat {}", m + 1),
+            (QuantityFilter::BcId(id), _) => format!("{base} mat {id}"),
+            _ => base,
+        }
+    }
+}
+
+/// Accumulated wall time per stage of the step.
+#[derive(Debug, Clone, Default)]
+pub struct StageTimers {
+    /// (stage name, time), in step order.
+    pub stages: Vec<(&'static str, Duration)>,
+}
+
+impl StageTimers {
+    /// Adds `d` to the named stage.
+    pub fn add(&mut self, name: &'static str, d: Duration) {
+        match self.stages.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, t)) => *t += d,
+            None => self.stages.push((name, d)),
+        }
+    }
+
+    /// Total over all stages.
+    pub fn total(&self) -> Duration {
+        self.stages.iter().map(|(_, d)| *d).sum()
+    }
+}
+
+/// Scratch nodal velocities and accelerations, reused every step.
+#[derive(Debug, Clone)]
+pub struct NodalScratch<D: Dim> {
+    /// Grid velocity used by the current pass.
+    pub velocity: Vec<D::Vector>,
+    /// Grid acceleration f/m.
+    pub acceleration: Vec<D::Vector>,
+}
+
+/// A ready-to-run simulation.
+#[derive(Debug, Clone)]
+pub struct Simulation<D: Dim> {
+    /// Material points.
+    pub particles: ParticleSet<D>,
+    /// Grid geometry.
+    pub grid: RegularGrid<D>,
+    /// Nodal fields.
+    pub nodes: NodalFields<D>,
+    /// Scratch nodal velocity and acceleration.
+    pub scratch: NodalScratch<D>,
+    /// Shape-function buffers.
+    pub shapes: ShapeBuffers<D>,
+    /// Materials.
+    pub materials: Vec<Material>,
+    /// Method options.
+    pub method: Method,
+    /// Velocity BCs.
+    pub bcs: GridBcs,
+    /// Particle loads.
+    pub loads: ParticleLoads,
+    /// Gravity.
+    pub gravity: D::Vector,
+    /// Time and steps.
+    pub clock: Clock,
+    /// Stage timers.
+    pub timers: StageTimers,
+    /// Particles that have left the grid so far.
+    pub left_grid: usize,
+    /// More than this many leaving stops the run.
+    pub leave_limit: usize,
+    /// Archive plan.
+    pub archive: ArchivePlan,
+    /// Material names, in order.
+    pub material_names: Vec<String>,
+    /// The model's description.
+    pub description: String,
+}
+
+/// A simulation of either dimension.
+#[derive(Debug, Clone)]
+pub enum AnySimulation {
+    /// Plane strain or plane stress.
+    D2(Simulation<D2>),
+    /// 3D.
+    D3(Simulation<D3>),
+}
+
+impl AnySimulation {
+    /// Builds the simulation the model's analysis needs.
+    pub fn new(model: &Model) -> Result<Self, ModelError> {
+        if model.analysis.is_3d() {
+            Ok(AnySimulation::D3(Simulation::new(model)?))
+        } else {
+            Ok(AnySimulation::D2(Simulation::new(model)?))
+        }
+    }
+}
+
+/// Receives archives while a simulation runs (the engine writes no files itself).
+pub trait ArchiveSink<D: Dim> {
+    /// A particle archive is due.
+    fn particle_archive(&mut self, sim: &Simulation<D>) -> Result<(), String>;
+    /// A global-archive row is due.
+    fn global_row(&mut self, sim: &Simulation<D>) -> Result<(), String>;
+    /// Called after every step (progress reporting).
+    fn after_step(&mut self, _sim: &Simulation<D>) {}
+}
+
+/// A sink that keeps nothing (tests, benchmarks).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NoArchives;
+
+impl<D: Dim> ArchiveSink<D> for NoArchives {
+    fn particle_archive(&mut self, _: &Simulation<D>) -> Result<(), String> {
+        Ok(())
+    }
+    fn global_row(&mut self, _: &Simulation<D>) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+impl<D: Dim> Simulation<D> {
+    /// Validates the model and builds particles, grid, BCs and buffers.
+    pub fn new(model: &Model) -> Result<Self, ModelError> {
+        let dims = if model.analysis.is_3d() { 3 } else { 2 };
+        if dims != D::N {
+            return Err(ModelError::invalid(
+                "Analysis",
+                format!("{:?} needs a {dims}D simulation", model.analysis),
+            ));
+        }
+        let method = resolve_method(model)?;
+        let grid = RegularGrid::<D>::new(&model.grid)?;
+        if matches!(
+            method.shape,
+            ShapeFunction::B2Spline | ShapeFunction::B2Gimp
+        ) && (1..D::N).any(|a| (grid.h[a] - grid.h[0]).abs() > 1e-9 * grid.h[0])
+        {
+            return Err(ModelError::invalid(
+                "GIMP type",
+                format!("{:?} needs equal cell sizes on every axis", method.shape),
+            ));
+        }
+        if model.materials.is_empty() {
+            return Err(ModelError::invalid("Materials", "no <Material> is defined"));
+        }
+        let materials = model
+            .materials
+            .iter()
+            .map(|m| Material::new(m, model.analysis))
+            .collect::<Result<Vec<_>, _>>()?;
+        let particles = generate_particles(model, &grid)?;
+        if particles.is_empty() {
+            return Err(ModelError::invalid(
+                "MaterialPoints",
+                "no material points were created",
+            ));
+        }
+        let symmetry = symmetry_planes(model, &grid)?;
+        let bcs = GridBcs::new(&grid, &model.velocity_bcs, &symmetry)?;
+        let loads = ParticleLoads::new(&particles, &model.particle_loads)?;
+        let dt = time_step(model, &grid, &particles, &materials)?;
+        let archive = archive_plan(model, &particles)?;
+        let n = particles.len();
+        let leave_limit = match model.leave_limit {
+            LeaveLimit::Fraction(f) => (f * n as f64) as usize,
+            LeaveLimit::Count(c) => c,
+        };
+        let nodes = NodalFields::new(grid.node_count());
+        let scratch = NodalScratch {
+            velocity: vec![D::Vector::default(); grid.node_count()],
+            acceleration: vec![D::Vector::default(); grid.node_count()],
+        };
+        Ok(Simulation {
+            shapes: ShapeBuffers::new(method.shape, n),
+            particles,
+            nodes,
+            scratch,
+            grid,
+            materials,
+            method,
+            bcs,
+            loads,
+            gravity: D::from3(model.gravity),
+            clock: Clock {
+                time: 0.0,
+                step: 0,
+                dt,
+                max_time: model.timing.max_time,
+            },
+            timers: StageTimers::default(),
+            left_grid: 0,
+            leave_limit,
+            archive,
+            material_names: model
+                .materials
+                .iter()
+                .map(|m| m.name().to_string())
+                .collect(),
+            description: model.description.clone(),
+        })
+    }
+
+    /// Runs to the end time, handing archives to `sink` on NairnMPM's schedule
+    /// (`nairnmpm-behaviour.md` §5.2, §7.1): a particle archive at step 0, whenever the end time
+    /// reaches the next multiple of `ArchiveTime`, and at the last step; a global row after each
+    /// step whose end time is past the next multiple of `GlobalArchiveTime`, and at the last step.
+    /// The last step is the first one whose end time exceeds `MaxTime`.
+    pub fn run(&mut self, sink: &mut dyn ArchiveSink<D>) -> Result<(), RunError> {
+        let archive_err = RunError::Archive;
+        sink.particle_archive(self).map_err(archive_err)?;
+        if self.archive.global_interval.is_none() {
+            sink.global_row(self).map_err(archive_err)?;
+        }
+        let mut next_particle = self.archive.particle_interval.unwrap_or(f64::INFINITY);
+        let mut next_global = 0.0;
+        while self.clock.time <= self.clock.max_time {
+            crate::step::step(self)?;
+            self.clock.time += self.clock.dt;
+            let last = self.clock.time > self.clock.max_time;
+            let particle_due = last || self.clock.time >= next_particle;
+            if particle_due {
+                sink.particle_archive(self).map_err(archive_err)?;
+                if let Some(t) = self.archive.particle_interval {
+                    if self.clock.time >= next_particle {
+                        next_particle += t;
+                    }
+                }
+            }
+            match self.archive.global_interval {
+                Some(interval) => {
+                    let due = self.clock.time > next_global;
+                    if due || last {
+                        sink.global_row(self).map_err(archive_err)?;
+                    }
+                    if due {
+                        next_global += interval;
+                    }
+                }
+                None if particle_due => sink.global_row(self).map_err(archive_err)?,
+                None => {}
+            }
+            sink.after_step(self);
+        }
+        Ok(())
+    }
+
+    /// The material of particle `p`.
+    #[inline]
+    pub fn material_of(&self, p: usize) -> &Material {
+        &self.materials[self.particles.material[p] as usize]
+    }
+
+    /// Particle-updates per second over the stage timers.
+    pub fn throughput(&self) -> f64 {
+        let secs = self.timers.total().as_secs_f64();
+        if secs > 0.0 {
+            self.particles.len() as f64 * self.clock.step as f64 / secs
+        } else {
+            0.0
+        }
+    }
+}
+
+fn resolve_method(model: &Model) -> Result<Method, ModelError> {
+    let m = &model.method;
+    if m.shape == ShapeFunction::Classic
+        && matches!(
+            m.strain_update,
+            StrainUpdate::UslMinus | StrainUpdate::UsavgMinus
+        )
+    {
+        return Err(ModelError::Unsupported(
+            "Dirac (or Classic) not allowed for USL- or USAVG- methods (as in NairnMPM): use uGIMP or a B2 family, or a \"+\" method".into(),
+        ));
+    }
+    let def_grad_terms = m
+        .def_grad_terms
+        .unwrap_or(if model.analysis.is_3d() { 1 } else { 2 });
+    if def_grad_terms == 0 {
+        return Err(ModelError::invalid(
+            "DefGradTerms",
+            "0: expected at least 1",
+        ));
+    }
+    for (what, v) in [
+        ("Damping", m.damping.grid),
+        ("PDamping", m.damping.particle),
+    ] {
+        if !v.is_finite() {
+            return Err(ModelError::invalid(
+                what,
+                format!("{v}: expected a finite value"),
+            ));
+        }
+    }
+    Ok(Method {
+        analysis: model.analysis,
+        shape: m.shape,
+        strain_update: m.strain_update,
+        def_grad_terms,
+        damping: m.damping,
+    })
+}
+
+fn symmetry_planes<D: Dim>(
+    model: &Model,
+    grid: &RegularGrid<D>,
+) -> Result<Vec<SymmetryPlane>, ModelError> {
+    let mut planes = Vec::new();
+    for (a, axis) in model.grid.axes.iter().enumerate() {
+        if let Some(c) = axis.symmetry_min {
+            planes.push(SymmetryPlane::locate(grid, a, c, false)?);
+        }
+        if let Some(c) = axis.symmetry_max {
+            planes.push(SymmetryPlane::locate(grid, a, c, true)?);
+        }
+    }
+    Ok(planes)
+}
+
+/// Δt = min(TimeStep, C · min_p(Δx_min / c_p)) with the dilatational wave speed
+/// (`nairnmpm-behaviour.md` §5.1).
+fn time_step<D: Dim>(
+    model: &Model,
+    grid: &RegularGrid<D>,
+    particles: &ParticleSet<D>,
+    materials: &[Material],
+) -> Result<f64, ModelError> {
+    let c = model.timing.cfl_factor;
+    if !(c > 0.0 && c.is_finite()) {
+        return Err(ModelError::invalid(
+            "TimeFactor",
+            format!("{c}: expected a positive number"),
+        ));
+    }
+    let mut used = vec![false; materials.len()];
+    for &m in &particles.material {
+        used[m as usize] = true;
+    }
+    let fastest = materials
+        .iter()
+        .zip(&used)
+        .filter(|(_, u)| **u)
+        .map(|(m, _)| m.wave_speed())
+        .fold(0.0, f64::max);
+    let mut dt = c * grid.min_cell_size() / fastest;
+    if let Some(user) = model.timing.time_step {
+        if !(user > 0.0) {
+            return Err(ModelError::invalid(
+                "TimeStep",
+                format!("{user}: expected > 0"),
+            ));
+        }
+        dt = dt.min(user);
+    }
+    if !(model.timing.max_time >= 0.0) {
+        return Err(ModelError::invalid(
+            "MaxTime",
+            format!("{}: expected a non-negative time", model.timing.max_time),
+        ));
+    }
+    Ok(dt)
+}
+
+fn archive_plan<D: Dim>(
+    model: &Model,
+    particles: &ParticleSet<D>,
+) -> Result<ArchivePlan, ModelError> {
+    let mut global = Vec::new();
+    for spec in &model.global_archive.quantities {
+        if let QuantityFilter::Material(m) = spec.filter {
+            if m >= model.materials.len() {
+                return Err(ModelError::invalid(
+                    format!("GlobalArchive {}", spec.quantity.name()),
+                    format!("material {} does not exist", m + 1),
+                ));
+            }
+        }
+        let axis_ok = match spec.quantity {
+            GlobalQuantity::Velocity(k)
+            | GlobalQuantity::Displacement(k)
+            | GlobalQuantity::Reaction(k) => k < D::N,
+            _ => true,
+        };
+        if !axis_ok {
+            return Err(ModelError::invalid(
+                format!("GlobalArchive {}", spec.quantity.name()),
+                format!("needs a 3D analysis"),
+            ));
+        }
+        let particle = match spec.filter {
+            QuantityFilter::NearestParticle(pt) => Some(nearest_particle(particles, pt)),
+            _ => None,
+        };
+        global.push(ResolvedQuantity {
+            spec: *spec,
+            particle,
+        });
+    }
+    for (what, v) in [
+        ("GlobalArchiveTime", model.global_archive.interval),
+        ("ArchiveTime", model.archive_time),
+    ] {
+        if let Some(v) = v {
+            if !(v >= 0.0) {
+                return Err(ModelError::invalid(
+                    what,
+                    format!("{v}: expected a non-negative time"),
+                ));
+            }
+        }
+    }
+    Ok(ArchivePlan {
+        global,
+        global_interval: model.global_archive.interval,
+        particle_interval: model.archive_time.filter(|t| *t > 0.0),
+        root: model.archive_root.clone(),
+        units: model.output_units.clone(),
+    })
+}
+
+fn nearest_particle<D: Dim>(particles: &ParticleSet<D>, pt: [f64; 3]) -> usize {
+    let target = D::from3(pt);
+    let mut best = (f64::INFINITY, 0);
+    for (p, x) in particles.position.iter().enumerate() {
+        let d: f64 = (0..D::N).map(|a| (x[a] - target[a]).powi(2)).sum();
+        if d < best.0 {
+            best = (d, p);
+        }
+    }
+    best.1
+}

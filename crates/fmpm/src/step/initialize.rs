@@ -1,0 +1,37 @@
+//! "Initialize": zero the grid and prepare the step.
+//!
+//! The shape functions are computed here, once, from the start-of-step positions and cells, and
+//! reused by every later stage including the USAVG+/USL+ re-extrapolation. Particle loads and
+//! time-dependent BC values are evaluated at the step's start time.
+
+use crate::bcs::{GridBcs, ParticleLoads};
+use crate::dim::Dim;
+use crate::grid::{NodalFields, RegularGrid};
+use crate::particles::ParticleSet;
+use crate::shape::ShapeBuffers;
+use crate::simulation::{Clock, Method};
+
+/// Zeroes nodal fields, fills the shape buffers, sets loads and BC values for time `clock.time`.
+#[doc(alias = "Initialize")]
+#[allow(clippy::too_many_arguments)]
+pub fn initialize<D: Dim>(
+    particles: &mut ParticleSet<D>,
+    grid: &RegularGrid<D>,
+    nodes: &mut NodalFields<D>,
+    shapes: &mut ShapeBuffers<D>,
+    bcs: &mut GridBcs,
+    loads: &ParticleLoads,
+    method: &Method,
+    clock: &Clock,
+) {
+    nodes.clear();
+    shapes.compute(
+        method.shape,
+        grid,
+        &particles.position,
+        &particles.cell,
+        &particles.half_size,
+    );
+    loads.apply(particles, clock.time);
+    bcs.evaluate(grid, clock.time);
+}

@@ -1,0 +1,103 @@
+//! One MPM time step, in the order of NairnMPM's task list (`fmpm-algorithm-notes.md` §2.1;
+//! `nairnmpm-behaviour.md` §5.3).
+//!
+//! 1. [`initialize`]: zero the grid, compute S_ip and G_ip at the start-of-step positions
+//!    (reused unchanged for the whole step), evaluate loads and BC values at the start time.
+//! 2. [`extrapolate_mass_and_momentum`]: m_i = Σ S m_p, p_i = Σ S m_p v_p; save p̂ = p.
+//! 3. [`post_extrapolation`]: zero p̂·n on symmetry-plane nodes; impose velocity BCs on p
+//!    when a strain update follows (USF, USAVG±).
+//! 4. [`update_strains_first`]: USF (Δt) and USAVG± (Δt/2) with v_i = p_i/m_i.
+//! 5. [`extrapolate_grid_forces`]: f_i = Σ [−m_p σ̃_p·G_ip + S_ip F_p].
+//! 6. [`post_force_extrapolation`]: restore p = p̂, add gravity, set BC forces (reactions).
+//! 7. [`update_momenta`]: p⁺ = p + f Δt, re-impose the BCs.
+//! 8. [`update_particles`]: FLIP velocity and position update (with damping).
+//! 9. [`update_strains_last`]: USAVG± (Δt/2) and USL± (Δt), "+" re-extrapolating momenta.
+//! 10. [`reset_elements`]: find each particle's new cell; stop particles that left the grid.
+
+mod extrapolate_grid_forces;
+mod extrapolate_mass_and_momentum;
+mod initialize;
+mod post_extrapolation;
+mod post_force_extrapolation;
+mod reset_elements;
+mod strain_update;
+mod update_momenta;
+mod update_particles;
+mod update_strains_first;
+mod update_strains_last;
+
+pub use extrapolate_grid_forces::extrapolate_grid_forces;
+pub use extrapolate_mass_and_momentum::extrapolate_mass_and_momentum;
+pub use initialize::initialize;
+pub use post_extrapolation::post_extrapolation;
+pub use post_force_extrapolation::post_force_extrapolation;
+pub use reset_elements::reset_elements;
+pub use update_momenta::update_momenta;
+pub use update_particles::update_particles;
+pub use update_strains_first::update_strains_first;
+pub use update_strains_last::update_strains_last;
+
+use crate::dim::Dim;
+use crate::error::RunError;
+use crate::simulation::{Simulation, StageTimers};
+use std::time::Instant;
+
+/// Times `f` under the stage `name`.
+#[inline]
+fn timed<T>(timers: &mut StageTimers, name: &'static str, f: impl FnOnce() -> T) -> T {
+    let start = Instant::now();
+    let out = f();
+    timers.add(name, start.elapsed());
+    out
+}
+
+/// One time step, in the order of the NairnMPM task list.
+pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
+    let Simulation {
+        particles: pts,
+        grid,
+        nodes,
+        scratch,
+        shapes,
+        materials: mats,
+        method: m,
+        bcs,
+        loads,
+        gravity,
+        clock,
+        timers: t,
+        left_grid,
+        leave_limit,
+        ..
+    } = sim;
+    clock.step += 1;
+    let c = *clock;
+    timed(t, "Initialize", || {
+        initialize(pts, grid, nodes, shapes, bcs, loads, m, &c)
+    });
+    timed(t, "Extrapolate Mass and Momentum", || {
+        extrapolate_mass_and_momentum(pts, shapes, nodes)
+    });
+    timed(t, "Post Extrapolation", || {
+        post_extrapolation(nodes, bcs, m)
+    });
+    timed(t, "Update Strains First", || {
+        update_strains_first(pts, shapes, nodes, scratch, mats, m, &c)
+    })?;
+    timed(t, "Extrapolate Grid Forces", || {
+        extrapolate_grid_forces(pts, shapes, nodes)
+    });
+    timed(t, "Post Force Extrapolation", || {
+        post_force_extrapolation(nodes, bcs, gravity, &c)
+    });
+    timed(t, "Update Momenta", || update_momenta(nodes, bcs, &c));
+    timed(t, "Update Particles", || {
+        update_particles(pts, shapes, nodes, scratch, m, &c)
+    })?;
+    timed(t, "Update Strains Last", || {
+        update_strains_last(pts, shapes, nodes, scratch, mats, bcs, m, &c)
+    })?;
+    timed(t, "Reset Elements", || {
+        reset_elements(pts, grid, left_grid, *leave_limit, &c)
+    })
+}

@@ -1,0 +1,73 @@
+//! "Reset Elements": find each particle's new cell.
+//!
+//! A particle that enters a border ("edge") cell or leaves the grid has left the grid. As in
+//! NairnMPM it is pushed back into its previous cell by bisecting between its new position and
+//! x − Δt v; the run stops once more particles have left than the leave limit allows.
+
+use crate::dim::Dim;
+use crate::error::RunError;
+use crate::grid::RegularGrid;
+use crate::particles::ParticleSet;
+use crate::simulation::Clock;
+
+/// Updates particle cells; returns an error when too many particles have left the grid.
+#[doc(alias = "ResetElementsTask")]
+pub fn reset_elements<D: Dim>(
+    particles: &mut ParticleSet<D>,
+    grid: &RegularGrid<D>,
+    left_grid: &mut usize,
+    leave_limit: usize,
+    clock: &Clock,
+) -> Result<(), RunError> {
+    for p in 0..particles.len() {
+        let x = particles.position[p];
+        match grid.cell_of(&x).filter(|c| !grid.is_edge_cell(c)) {
+            Some(c) => particles.cell[p] = grid.cell_number(&c) as u32,
+            None => {
+                *left_grid += 1;
+                if *left_grid > leave_limit {
+                    return Err(RunError::LeftGrid {
+                        count: *left_grid,
+                        limit: leave_limit,
+                        particle: p + 1,
+                        step: clock.step,
+                        time: clock.time,
+                    });
+                }
+                push_back(particles, grid, p, clock.dt);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Moves particle `p` back into its previous cell along the segment to x − Δt v.
+fn push_back<D: Dim>(particles: &mut ParticleSet<D>, grid: &RegularGrid<D>, p: usize, dt: f64) {
+    let previous = particles.cell[p] as usize;
+    let inside = |y: &D::Vector| grid.cell_of(y).map(|c| grid.cell_number(&c)) == Some(previous);
+    let mut outer = particles.position[p];
+    let mut inner = outer;
+    for k in 0..D::N {
+        inner[k] -= dt * particles.velocity[p][k];
+    }
+    if !inside(&inner) {
+        // Fall back to the centre of the previous cell.
+        let idx = grid.cell_indices(previous);
+        let origin = grid.cell_origin(&idx);
+        for k in 0..D::N {
+            inner[k] = origin[k] + 0.5 * grid.h[k];
+        }
+    }
+    for _ in 0..30 {
+        let mut mid = inner;
+        for k in 0..D::N {
+            mid[k] = 0.5 * (inner[k] + outer[k]);
+        }
+        if inside(&mid) {
+            inner = mid;
+        } else {
+            outer = mid;
+        }
+    }
+    particles.position[p] = inner;
+}

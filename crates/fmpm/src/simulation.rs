@@ -142,6 +142,9 @@ pub struct Simulation<D: Dim> {
     pub left_grid: usize,
     /// More than this many leaving stops the run.
     pub leave_limit: usize,
+    /// Messages for the user raised during the run (particles pushed back, ...); the caller
+    /// drains them.
+    pub notices: Vec<String>,
     /// Archive plan.
     pub archive: ArchivePlan,
     /// Material names, in order.
@@ -265,6 +268,7 @@ impl<D: Dim> Simulation<D> {
             timers: StageTimers::default(),
             left_grid: 0,
             leave_limit,
+            notices: Vec::new(),
             archive,
             material_names: model
                 .materials

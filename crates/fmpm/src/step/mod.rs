@@ -68,6 +68,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         timers: t,
         left_grid,
         leave_limit,
+        notices,
         ..
     } = sim;
     clock.step += 1;
@@ -98,6 +99,6 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         update_strains_last(pts, shapes, nodes, scratch, mats, bcs, m, &c)
     })?;
     timed(t, "Reset Elements", || {
-        reset_elements(pts, grid, left_grid, *leave_limit, &c)
+        reset_elements(pts, grid, left_grid, *leave_limit, notices, &c)
     })
 }

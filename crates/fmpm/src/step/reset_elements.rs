@@ -17,6 +17,7 @@ pub fn reset_elements<D: Dim>(
     grid: &RegularGrid<D>,
     left_grid: &mut usize,
     leave_limit: usize,
+    notices: &mut Vec<String>,
     clock: &Clock,
 ) -> Result<(), RunError> {
     for p in 0..particles.len() {
@@ -35,6 +36,14 @@ pub fn reset_elements<D: Dim>(
                     });
                 }
                 push_back(particles, grid, p, clock.dt);
+                notices.push(format!(
+                    "particle {} left the grid at step {} (t = {:e}); pushed back into its cell ({} of {} allowed)",
+                    p + 1,
+                    clock.step,
+                    clock.time,
+                    *left_grid,
+                    leave_limit
+                ));
             }
         }
     }

@@ -249,6 +249,28 @@ impl GridBcs {
         }
     }
 
+    /// Zeroes an FMPM/XPIC increment in every constrained direction (reflected BCs act as plain
+    /// zero conditions); with `reaction_dt = Some(Δt)` the removed momentum −m d/Δt is added to
+    /// each BC's reaction (the particle pass, `fmpm-algorithm-notes.md` §12.4).
+    pub fn zero_increment<D: Dim>(
+        &mut self,
+        nodes: &NodalFields<D>,
+        increment: &mut [D::Vector],
+        reaction_dt: Option<f64>,
+    ) {
+        for k in 0..self.list.len() {
+            if self.acting(k, &nodes.active) {
+                let bc = self.list[k];
+                let (i, a) = (bc.node as usize, bc.axis as usize);
+                let d = increment[i][a];
+                increment[i][a] -= d;
+                if let Some(dt) = reaction_dt {
+                    self.reaction[k] -= nodes.mass[i] * d / dt;
+                }
+            }
+        }
+    }
+
     /// Total reaction along `axis` over the BCs that pass `keep`.
     pub fn total_reaction(&self, axis: usize, keep: impl Fn(&NodeBc) -> bool) -> f64 {
         self.list

@@ -44,6 +44,8 @@ pub mod shape;
 pub mod simulation;
 pub mod step;
 pub mod strain;
+pub mod tasks;
+pub mod update;
 
 pub use dim::{Dim, D2, D3};
 pub use error::{ModelError, RunError};

@@ -12,8 +12,10 @@ use crate::model::{
     Analysis, Damping, GlobalQuantity, GlobalQuantitySpec, LeaveLimit, Model, OutputUnits,
     QuantityFilter, ShapeFunction, StrainUpdate,
 };
+use crate::model::{CustomTask, ParticleUpdate};
 use crate::particles::ParticleSet;
 use crate::shape::ShapeBuffers;
+use crate::tasks::{PeriodicXpicTask, Task};
 
 /// The method options the time step reads, resolved from the model.
 #[derive(Debug, Clone, PartialEq)]
@@ -102,13 +104,20 @@ impl StageTimers {
     }
 }
 
-/// Scratch nodal velocities and accelerations, reused every step.
+/// Scratch nodal and particle vectors, reused every step.
 #[derive(Debug, Clone)]
 pub struct NodalScratch<D: Dim> {
-    /// Grid velocity used by the current pass.
+    /// Grid velocity used by the current pass (after the particle update of an FMPM(k>1) step it
+    /// holds v⁺(k), which USAVG−/USL− reuse).
     pub velocity: Vec<D::Vector>,
     /// Grid acceleration f/m.
     pub acceleration: Vec<D::Vector>,
+    /// FMPM/XPIC increment Δv(ℓ) (empty when no order above 1 is scheduled).
+    pub increment: Vec<D::Vector>,
+    /// FMPM/XPIC correction Σ_p M_p S_pi w_p.
+    pub correction: Vec<D::Vector>,
+    /// Per particle: w_p = Σ_j S_pj Δv_j.
+    pub particle_w: Vec<D::Vector>,
 }
 
 /// A ready-to-run simulation.
@@ -128,6 +137,10 @@ pub struct Simulation<D: Dim> {
     pub materials: Vec<Material>,
     /// Method options.
     pub method: Method,
+    /// The particle-update method of the current step (PeriodicXPIC switches it).
+    pub update: ParticleUpdate,
+    /// Custom tasks, in input order.
+    pub tasks: Vec<Task>,
     /// Velocity BCs.
     pub bcs: GridBcs,
     /// Particle loads.
@@ -236,7 +249,27 @@ impl<D: Dim> Simulation<D> {
         let symmetry = symmetry_planes(model, &grid)?;
         let bcs = GridBcs::new(&grid, &model.velocity_bcs, &symmetry)?;
         let loads = ParticleLoads::new(&particles, &model.particle_loads)?;
-        let dt = time_step(model, &grid, &particles, &materials)?;
+        let (dt, cfl_one_step) = time_step(model, &grid, &particles, &materials)?;
+        let mut tasks = Vec::new();
+        let mut max_order = 0;
+        for task in &model.custom_tasks {
+            match task {
+                CustomTask::PeriodicXpic(spec) => {
+                    let order = spec.update.order();
+                    if order == 0 || spec.update == ParticleUpdate::Flip {
+                        return Err(ModelError::invalid(
+                            "PeriodicXPIC",
+                            "FMPMOrder or XPICOrder must be at least 1",
+                        ));
+                    }
+                    max_order = max_order.max(order);
+                    tasks.push(Task::PeriodicXpic(PeriodicXpicTask::new(
+                        spec.clone(),
+                        cfl_one_step,
+                    )));
+                }
+            }
+        }
         let archive = archive_plan(model, &particles)?;
         let n = particles.len();
         let leave_limit = match model.leave_limit {
@@ -244,11 +277,15 @@ impl<D: Dim> Simulation<D> {
             LeaveLimit::Count(c) => c,
         };
         let nodes = NodalFields::new(grid.node_count());
+        let loop_len = |len: usize| if max_order > 1 { len } else { 0 };
         let scratch = NodalScratch {
             velocity: vec![D::Vector::default(); grid.node_count()],
             acceleration: vec![D::Vector::default(); grid.node_count()],
+            increment: vec![D::Vector::default(); loop_len(grid.node_count())],
+            correction: vec![D::Vector::default(); loop_len(grid.node_count())],
+            particle_w: vec![D::Vector::default(); loop_len(n)],
         };
-        Ok(Simulation {
+        let mut sim = Simulation {
             shapes: ShapeBuffers::new(method.shape, n),
             particles,
             nodes,
@@ -256,6 +293,8 @@ impl<D: Dim> Simulation<D> {
             grid,
             materials,
             method,
+            update: ParticleUpdate::Flip,
+            tasks,
             bcs,
             loads,
             gravity: D::from3(model.gravity),
@@ -276,7 +315,15 @@ impl<D: Dim> Simulation<D> {
                 .map(|m| m.name().to_string())
                 .collect(),
             description: model.description.clone(),
-        })
+        };
+        // The decision for step 1 is made at setup, with t = 0.
+        crate::step::run_custom_tasks(
+            &mut sim.tasks,
+            &mut sim.update,
+            &mut sim.notices,
+            &sim.clock,
+        );
+        Ok(sim)
     }
 
     /// Runs to the end time, handing archives to `sink` on NairnMPM's schedule
@@ -398,13 +445,13 @@ fn symmetry_planes<D: Dim>(
 }
 
 /// Δt = min(TimeStep, C · min_p(Δx_min / c_p)) with the dilatational wave speed
-/// (`nairnmpm-behaviour.md` §5.1).
+/// (`nairnmpm-behaviour.md` §5.1); also returns min_p(Δx_min / c_p), the step at CFL 1.
 fn time_step<D: Dim>(
     model: &Model,
     grid: &RegularGrid<D>,
     particles: &ParticleSet<D>,
     materials: &[Material],
-) -> Result<f64, ModelError> {
+) -> Result<(f64, f64), ModelError> {
     let c = model.timing.cfl_factor;
     if !(c > 0.0 && c.is_finite()) {
         return Err(ModelError::invalid(
@@ -422,7 +469,8 @@ fn time_step<D: Dim>(
         .filter(|(_, u)| **u)
         .map(|(m, _)| m.wave_speed())
         .fold(0.0, f64::max);
-    let mut dt = c * grid.min_cell_size() / fastest;
+    let cfl_one_step = grid.min_cell_size() / fastest;
+    let mut dt = c * cfl_one_step;
     if let Some(user) = model.timing.time_step {
         if !(user > 0.0) {
             return Err(ModelError::invalid(
@@ -438,7 +486,7 @@ fn time_step<D: Dim>(
             format!("{}: expected a non-negative time", model.timing.max_time),
         ));
     }
-    Ok(dt)
+    Ok((dt, cfl_one_step))
 }
 
 fn archive_plan<D: Dim>(

@@ -12,6 +12,7 @@ mod grid;
 mod materials;
 mod method;
 mod regions;
+mod tasks;
 
 pub use archive::{
     GlobalArchiveSpec, GlobalQuantity, GlobalQuantitySpec, OutputUnits, QuantityFilter,
@@ -22,6 +23,7 @@ pub use grid::{AxisCells, AxisSpec, GridSpec};
 pub use materials::{LinearElastic, MaterialSpec, MooneyRivlin, UJOption};
 pub use method::{Analysis, Damping, MethodOptions, ShapeFunction, StrainUpdate, Timing};
 pub use regions::{Body, BodyShape, Hole, MaterialRegion};
+pub use tasks::{CustomTask, ParticleUpdate, PeriodicXpic, XpicSchedule};
 
 /// Everything that defines a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,6 +62,8 @@ pub struct Model {
     pub leave_limit: LeaveLimit,
     /// How outputs are scaled (Legacy or consistent units).
     pub output_units: OutputUnits,
+    /// Custom tasks, run at the end of each step in this order.
+    pub custom_tasks: Vec<CustomTask>,
 }
 
 /// When particles that leave the grid stop the run.
@@ -92,6 +96,7 @@ impl Model {
             archive_root: "out/run.".to_string(),
             leave_limit: LeaveLimit::Fraction(0.01),
             output_units: OutputUnits::Legacy,
+            custom_tasks: Vec::new(),
         }
     }
 }

@@ -10,9 +10,10 @@
 //! 5. [`extrapolate_grid_forces`]: f_i = Σ [−m_p σ̃_p·G_ip + S_ip F_p].
 //! 6. [`post_force_extrapolation`]: restore p = p̂, add gravity, set BC forces (reactions).
 //! 7. [`update_momenta`]: p⁺ = p + f Δt, re-impose the BCs.
-//! 8. [`update_particles`]: FLIP velocity and position update (with damping).
+//! 8. [`update_particles`]: FLIP, FMPM(k) or XPIC(k) velocity and position update (with damping).
 //! 9. [`update_strains_last`]: USAVG± (Δt/2) and USL± (Δt), "+" re-extrapolating momenta.
-//! 10. [`reset_elements`]: find each particle's new cell; stop particles that left the grid.
+//! 10. [`run_custom_tasks`]: PeriodicXPIC picks the next step's particle-update method.
+//! 11. [`reset_elements`]: find each particle's new cell; stop particles that left the grid.
 
 mod extrapolate_grid_forces;
 mod extrapolate_mass_and_momentum;
@@ -20,6 +21,7 @@ mod initialize;
 mod post_extrapolation;
 mod post_force_extrapolation;
 mod reset_elements;
+mod run_custom_tasks;
 mod strain_update;
 mod update_momenta;
 mod update_particles;
@@ -32,6 +34,7 @@ pub use initialize::initialize;
 pub use post_extrapolation::post_extrapolation;
 pub use post_force_extrapolation::post_force_extrapolation;
 pub use reset_elements::reset_elements;
+pub use run_custom_tasks::run_custom_tasks;
 pub use update_momenta::update_momenta;
 pub use update_particles::update_particles;
 pub use update_strains_first::update_strains_first;
@@ -61,6 +64,8 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         shapes,
         materials: mats,
         method: m,
+        update: u,
+        tasks,
         bcs,
         loads,
         gravity,
@@ -83,7 +88,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         post_extrapolation(nodes, bcs, m)
     });
     timed(t, "Update Strains First", || {
-        update_strains_first(pts, shapes, nodes, scratch, mats, m, &c)
+        update_strains_first(pts, shapes, nodes, scratch, mats, bcs, m, *u, &c)
     })?;
     timed(t, "Extrapolate Grid Forces", || {
         extrapolate_grid_forces(pts, shapes, nodes)
@@ -91,13 +96,16 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
     timed(t, "Post Force Extrapolation", || {
         post_force_extrapolation(nodes, bcs, gravity, &c)
     });
-    timed(t, "Update Momenta", || update_momenta(nodes, bcs, &c));
+    timed(t, "Update Momenta", || update_momenta(nodes, bcs, *u, &c));
     timed(t, "Update Particles", || {
-        update_particles(pts, shapes, nodes, scratch, m, &c)
+        update_particles(pts, shapes, nodes, scratch, bcs, m, *u, &c)
     })?;
     timed(t, "Update Strains Last", || {
-        update_strains_last(pts, shapes, nodes, scratch, mats, bcs, m, &c)
+        update_strains_last(pts, shapes, nodes, scratch, mats, bcs, m, *u, &c)
     })?;
+    timed(t, "Run Custom Tasks", || {
+        run_custom_tasks(tasks, u, notices, &c)
+    });
     timed(t, "Reset Elements", || {
         reset_elements(pts, grid, left_grid, *leave_limit, notices, &c)
     })

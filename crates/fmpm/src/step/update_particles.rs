@@ -1,33 +1,85 @@
-//! "Update Particles": the FLIP particle update with grid and particle damping.
-//!
-//! With v⁺_i = p⁺_i/m_i and a_i = f_i/m_i (`nairnmpm-behaviour.md` §5.3 step 8, §8.5):
-//!
-//! v_m = Σ S v⁺ − Δt Σ S a (the initial lumped velocity at the particle),
-//! A = α_g v_m + α_p v_p,  Δv = Δt(Σ S a − A),
-//! v_p ← v_p + Δv,  x_p ← x_p + Δt(v_m + ½Δv).
-//!
-//! Without damping this is x_p += Δt(Σ S v⁺ − ½Δt Σ S a), the position update NairnMPM uses.
-//! Sulsky, Zhou & Schreyer, Comput. Phys. Commun. 87, 236–252 (1995) for FLIP in MPM.
+//! "Update Particles": the particle velocity and position update of the step's method (FLIP,
+//! FMPM(k) or XPIC(k)), with grid and particle damping. See [`crate::update`] for the
+//! formulas; FLIP is Sulsky, Zhou & Schreyer, Comput. Phys. Commun. 87, 236–252 (1995).
 
+use crate::bcs::GridBcs;
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
+use crate::model::ParticleUpdate;
 use crate::particles::ParticleSet;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, Method, NodalScratch};
+use crate::update::{full_mass_loop, move_particles, Flip, Fmpm, Xpic};
 use rayon::prelude::*;
 
 /// Moves particles and updates their velocities.
 #[doc(alias = "UpdateParticlesTask")]
+#[allow(clippy::too_many_arguments)]
 pub fn update_particles<D: Dim>(
     particles: &mut ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
     nodes: &NodalFields<D>,
     scratch: &mut NodalScratch<D>,
+    bcs: &mut GridBcs,
     method: &Method,
+    update: ParticleUpdate,
     clock: &Clock,
 ) -> Result<(), RunError> {
-    let dt = clock.dt;
+    updated_lumped_velocity(nodes, scratch);
+    let order = update.order();
+    if order > 1 {
+        // FMPM seeds the increments with v⁺ = p⁺/m; XPIC with the initial lumped velocity
+        // v⁺ − aΔt. Both start the running total from v⁺.
+        let dt = clock.dt;
+        let xpic = matches!(update, ParticleUpdate::Xpic { .. });
+        for ((inc, v), a) in scratch
+            .increment
+            .iter_mut()
+            .zip(&scratch.velocity)
+            .zip(&scratch.acceleration)
+        {
+            *inc = *v;
+            if xpic {
+                for k in 0..D::N {
+                    inc[k] -= a[k] * dt;
+                }
+            }
+        }
+        full_mass_loop(
+            order,
+            shapes,
+            &particles.mass,
+            nodes,
+            bcs,
+            &mut scratch.increment,
+            &mut scratch.velocity,
+            &mut scratch.particle_w,
+            &mut scratch.correction,
+            Some(dt),
+        );
+    }
+    let alpha_g = method.damping.grid;
+    let alpha_p = vec![
+        method.damping.particle;
+        1 + particles.material.iter().copied().max().unwrap_or(0) as usize
+    ];
+    let (v, a) = (&scratch.velocity, &scratch.acceleration);
+    match update {
+        ParticleUpdate::Flip => {
+            move_particles::<D, Flip>(particles, shapes, v, a, alpha_g, &alpha_p, clock)
+        }
+        ParticleUpdate::Fmpm { .. } => {
+            move_particles::<D, Fmpm>(particles, shapes, v, a, alpha_g, &alpha_p, clock)
+        }
+        ParticleUpdate::Xpic { .. } => {
+            move_particles::<D, Xpic>(particles, shapes, v, a, alpha_g, &alpha_p, clock)
+        }
+    }
+}
+
+/// v⁺_i = p⁺_i/m_i and a_i = f_i/m_i (zero where m_i = 0).
+fn updated_lumped_velocity<D: Dim>(nodes: &NodalFields<D>, scratch: &mut NodalScratch<D>) {
     scratch
         .velocity
         .par_iter_mut()
@@ -46,41 +98,4 @@ pub fn update_particles<D: Dim>(
                 *a = D::Vector::default();
             }
         });
-    let (alpha_g, alpha_p) = (method.damping.grid, method.damping.particle);
-    let (vel, acc) = (&scratch.velocity, &scratch.acceleration);
-    particles
-        .position
-        .par_iter_mut()
-        .zip(particles.velocity.par_iter_mut())
-        .enumerate()
-        .with_min_len(256)
-        .try_for_each(|(p, (x, v))| {
-            let (node, s, _) = shapes.of(p);
-            let mut sv = D::Vector::default();
-            let mut sa = D::Vector::default();
-            for (&i, &s_ip) in node.iter().zip(s) {
-                let i = i as usize;
-                for k in 0..D::N {
-                    sv[k] += s_ip * vel[i][k];
-                    sa[k] += s_ip * acc[i][k];
-                }
-            }
-            for k in 0..D::N {
-                let v_m = sv[k] - dt * sa[k];
-                let damping = alpha_g * v_m + alpha_p * v[k];
-                let dv = dt * (sa[k] - damping);
-                v[k] += dv;
-                x[k] += dt * (v_m + 0.5 * dv);
-            }
-            if (0..D::N).any(|k| !x[k].is_finite() || !v[k].is_finite()) {
-                return Err(RunError::NonFinite {
-                    particle: p + 1,
-                    quantity: "position or velocity",
-                    step: clock.step,
-                    time: clock.time,
-                    stage: "Update Particles",
-                });
-            }
-            Ok(())
-        })
 }

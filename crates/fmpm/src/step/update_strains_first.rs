@@ -1,15 +1,18 @@
-//! "Update Strains First" (USF with Δt, USAVG± with Δt/2), using the BC-modified extrapolated
-//! momenta: v_i = p_i/m_i.
+//! "Update Strains First" (USF with Δt, USAVG± with Δt/2), from the BC-modified extrapolated
+//! momenta: v_i = p_i/m_i, or on FMPM(k>1) steps the loop velocity v(k) seeded with it
+//! (`fmpm-algorithm-notes.md` §12.3).
 
 use super::strain_update::{lumped_velocity, strain_update};
+use crate::bcs::GridBcs;
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
 use crate::materials::Material;
-use crate::model::StrainUpdate;
+use crate::model::{ParticleUpdate, StrainUpdate};
 use crate::particles::ParticleSet;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, Method, NodalScratch};
+use crate::update::full_mass_loop;
 
 /// Runs the first strain update when the method has one.
 #[doc(alias = "UpdateStrainsFirstTask")]
@@ -20,7 +23,9 @@ pub fn update_strains_first<D: Dim>(
     nodes: &NodalFields<D>,
     scratch: &mut NodalScratch<D>,
     materials: &[Material],
+    bcs: &mut GridBcs,
     method: &Method,
+    update: ParticleUpdate,
     clock: &Clock,
 ) -> Result<(), RunError> {
     let dt_s = match method.strain_update {
@@ -28,7 +33,7 @@ pub fn update_strains_first<D: Dim>(
         StrainUpdate::UsavgPlus | StrainUpdate::UsavgMinus => 0.5 * clock.dt,
         StrainUpdate::UslPlus | StrainUpdate::UslMinus => return Ok(()),
     };
-    lumped_velocity(nodes, &mut scratch.velocity);
+    strain_pass_velocity(particles, shapes, nodes, scratch, bcs, update);
     strain_update(
         particles,
         shapes,
@@ -39,4 +44,34 @@ pub fn update_strains_first<D: Dim>(
         clock,
         "Update Strains First",
     )
+}
+
+/// Fills `scratch.velocity` with the grid velocity a strain pass uses: p/m, refined by the
+/// FMPM loop on FMPM(k>1) steps (no reactions are booked in strain passes).
+pub(super) fn strain_pass_velocity<D: Dim>(
+    particles: &ParticleSet<D>,
+    shapes: &ShapeBuffers<D>,
+    nodes: &NodalFields<D>,
+    scratch: &mut NodalScratch<D>,
+    bcs: &mut GridBcs,
+    update: ParticleUpdate,
+) {
+    lumped_velocity(nodes, &mut scratch.velocity);
+    if let ParticleUpdate::Fmpm { order } = update {
+        if order > 1 {
+            scratch.increment.copy_from_slice(&scratch.velocity);
+            full_mass_loop(
+                order,
+                shapes,
+                &particles.mass,
+                nodes,
+                bcs,
+                &mut scratch.increment,
+                &mut scratch.velocity,
+                &mut scratch.particle_w,
+                &mut scratch.correction,
+                None,
+            );
+        }
+    }
 }

@@ -1,17 +1,19 @@
 //! "Update Strains Last" (USAVG± with Δt − Δt/2, USL± with Δt).
 //!
 //! "+" methods re-extrapolate the new particle momenta with the step's shape functions, keeping
-//! the nodal masses and the active nodes, and impose the velocity BCs on them; "−" methods use
-//! the updated grid velocity p⁺/m directly.
+//! the nodal masses and the active nodes, impose the velocity BCs on them and (on FMPM(k>1)
+//! steps) run the loop; "−" methods use the updated lumped velocity p⁺/m, or on FMPM(k>1) steps
+//! reuse v⁺(k) from the particle update (`fmpm-algorithm-notes.md` §12.3).
 
 use super::extrapolate_mass_and_momentum::reextrapolate_momentum;
 use super::strain_update::{lumped_velocity, strain_update};
+use super::update_strains_first::strain_pass_velocity;
 use crate::bcs::GridBcs;
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
 use crate::materials::Material;
-use crate::model::StrainUpdate;
+use crate::model::{ParticleUpdate, StrainUpdate};
 use crate::particles::ParticleSet;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, Method, NodalScratch};
@@ -25,8 +27,9 @@ pub fn update_strains_last<D: Dim>(
     nodes: &mut NodalFields<D>,
     scratch: &mut NodalScratch<D>,
     materials: &[Material],
-    bcs: &GridBcs,
+    bcs: &mut GridBcs,
     method: &Method,
+    update: ParticleUpdate,
     clock: &Clock,
 ) -> Result<(), RunError> {
     let su = method.strain_update;
@@ -35,11 +38,14 @@ pub fn update_strains_last<D: Dim>(
         StrainUpdate::UsavgPlus | StrainUpdate::UsavgMinus => clock.dt - 0.5 * clock.dt,
         StrainUpdate::UslPlus | StrainUpdate::UslMinus => clock.dt,
     };
+    let fmpm_loop = matches!(update, ParticleUpdate::Fmpm { order } if order > 1);
     if su.reextrapolates() {
         reextrapolate_momentum(particles, shapes, nodes);
         bcs.impose_on_momentum(nodes);
+        strain_pass_velocity(particles, shapes, nodes, scratch, bcs, update);
+    } else if !fmpm_loop {
+        lumped_velocity(nodes, &mut scratch.velocity);
     }
-    lumped_velocity(nodes, &mut scratch.velocity);
     strain_update(
         particles,
         shapes,

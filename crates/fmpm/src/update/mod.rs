@@ -1,0 +1,23 @@
+//! Particle-update methods: FLIP, FMPM(k) and XPIC(k), and the full-mass-matrix loop they share.
+//!
+//! The grid velocity a step's particle update reads (`fmpm-algorithm-notes.md` §12.1 step 6):
+//! FLIP and order-1 steps use the lumped v⁺ = p⁺/m; FMPM(k>1) uses v⁺(k) from the loop seeded
+//! with p⁺/m; XPIC(k>1) uses v* = v(k) + aΔt, the loop seeded with the initial lumped velocity
+//! and started from the running total p⁺/m. The particle moves as in §12.5:
+//!
+//! | method | V^{n+1} | X^{n+1} |
+//! |---|---|---|
+//! | FLIP | V + (Sa − A)Δt, A = α_g(Sv⁺ − SaΔt) + α_p V | X + (Sv⁺ − SaΔt + ½ΔV)Δt |
+//! | FMPM(k) | Sv − AΔt, A = α_g Sv + α_p V | X + ½(V + V^{n+1})Δt |
+//! | XPIC(k) | Sv − AΔt | X + (Sv + ½(V^{n+1} − V))Δt |
+//!
+//! Nairn, "Improved implementation of approximate full mass matrix inverse methods into material
+//! point method simulations", arXiv 2604.07307 (2026); Nairn & Hammerquist, CMAME 377, 113667
+//! (2021); Hammerquist & Nairn, "A new method for material point method particle updates that
+//! reduces noise and enhances stability", CMAME 318, 724–738 (2017) for XPIC.
+
+mod full_mass;
+mod kernels;
+
+pub(crate) use full_mass::full_mass_loop;
+pub(crate) use kernels::{move_particles, Flip, Fmpm, Xpic};

@@ -66,3 +66,259 @@ pub(crate) fn full_mass_loop<D: Dim>(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The loop against the consistent-mass solution m̃ v = p, solved directly, and its boundary
+    //! conditions.
+
+    use super::*;
+    use crate::dim::D2;
+    use crate::model::*;
+    use crate::simulation::Simulation;
+
+    /// A small plane-strain block with a non-uniform velocity field and a clamped edge.
+    fn block(shape: ShapeFunction, with_bc: bool) -> Simulation<D2> {
+        let mut m = Model::new(
+            Analysis::PlaneStrain,
+            GridSpec {
+                axes: vec![
+                    AxisSpec::with_cell_size(0.0, 6.0, 1.0),
+                    AxisSpec::with_cell_size(0.0, 4.0, 1.0),
+                ],
+                thickness: 1.0,
+            },
+        );
+        m.materials.push(MaterialSpec::LinearElastic(LinearElastic {
+            name: "m".into(),
+            rho: 1.0,
+            e: 1.0,
+            nu: 0.3,
+            alpha: 0.0,
+        }));
+        let vx =
+            crate::function::UserFunction::parse("sin(x) + 0.3*y*y", &["x", "y", "z"]).unwrap();
+        let vy = crate::function::UserFunction::parse("cos(2*x*y)", &["x", "y", "z"]).unwrap();
+        m.regions.push(MaterialRegion::Body(Body {
+            material: 0,
+            angle: 0.0,
+            thickness: None,
+            velocity: [0.0; 3],
+            velocity_functions: [Some(vx), Some(vy), None],
+            temperature: 0.0,
+            points_per_cell: None,
+            shapes: vec![BodyShape::Region(Region::new(Geometry::Rect {
+                min: [0.0, 0.0],
+                max: [6.0, 4.0],
+            }))],
+        }));
+        m.method.shape = shape;
+        if with_bc {
+            for dir in [BcDirection::X, BcDirection::Y] {
+                m.velocity_bcs.push(VelocityBc {
+                    nodes: NodeSelector::Region(Region::new(Geometry::Line {
+                        p1: [0.0, -1.0],
+                        p2: [0.0, 5.0],
+                        tolerance: 0.1,
+                    })),
+                    direction: dir,
+                    style: BcStyle::Constant {
+                        value: 0.7,
+                        start: 0.0,
+                    },
+                    id: 0,
+                });
+            }
+        }
+        let mut sim = Simulation::<D2>::new(&m).unwrap();
+        let c = sim.clock;
+        let s = &mut sim;
+        crate::step::initialize(
+            &mut s.particles,
+            &s.grid,
+            &mut s.nodes,
+            &mut s.shapes,
+            &mut s.bcs,
+            &s.loads,
+            &s.method,
+            &c,
+        );
+        crate::step::extrapolate_mass_and_momentum(&s.particles, &s.shapes, &mut s.nodes);
+        sim
+    }
+
+    /// v(k) from the loop with p/m as the seed.
+    fn loop_velocity(sim: &mut Simulation<D2>, k: usize) -> Vec<[f64; 2]> {
+        let n = sim.grid.node_count();
+        let mut v: Vec<[f64; 2]> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
+        let mut inc = v.clone();
+        let mut w = vec![[0.0; 2]; sim.particles.len()];
+        let mut q = vec![[0.0; 2]; n];
+        full_mass_loop(
+            k,
+            &sim.shapes,
+            &sim.particles.mass,
+            &sim.nodes,
+            &mut sim.bcs,
+            &mut inc,
+            &mut v,
+            &mut w,
+            &mut q,
+            None,
+        );
+        v
+    }
+
+    /// The consistent mass matrix m̃ = Sᵀ M S on the active nodes (dense), and their numbers.
+    fn consistent_mass(sim: &Simulation<D2>) -> (Vec<usize>, Vec<Vec<f64>>) {
+        let active: Vec<usize> = (0..sim.grid.node_count())
+            .filter(|&i| sim.nodes.active[i])
+            .collect();
+        let mut row = vec![usize::MAX; sim.grid.node_count()];
+        for (r, &i) in active.iter().enumerate() {
+            row[i] = r;
+        }
+        let mut mt = vec![vec![0.0; active.len()]; active.len()];
+        for p in 0..sim.particles.len() {
+            let (node, s, _) = sim.shapes.of(p);
+            for (&i, &si) in node.iter().zip(s) {
+                for (&j, &sj) in node.iter().zip(s) {
+                    mt[row[i as usize]][row[j as usize]] += sim.particles.mass[p] * si * sj;
+                }
+            }
+        }
+        (active, mt)
+    }
+
+    /// Solves m̃ v = p directly by Gaussian elimination with partial pivoting.
+    fn consistent_mass_velocity(sim: &Simulation<D2>) -> Vec<[f64; 2]> {
+        let (active, mt) = consistent_mass(sim);
+        let na = active.len();
+        let mut a: Vec<Vec<f64>> = mt
+            .into_iter()
+            .zip(&active)
+            .map(|(mut r, &i)| {
+                r.extend(sim.nodes.momentum[i]);
+                r
+            })
+            .collect();
+        for col in 0..na {
+            let piv = (col..na)
+                .max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))
+                .unwrap();
+            a.swap(col, piv);
+            for r in 0..na {
+                if r != col {
+                    let f = a[r][col] / a[col][col];
+                    if f != 0.0 {
+                        for c in col..na + 2 {
+                            a[r][c] -= f * a[col][c];
+                        }
+                    }
+                }
+            }
+        }
+        let mut v = vec![[0.0; 2]; sim.grid.node_count()];
+        for (r, &i) in active.iter().enumerate() {
+            v[i] = [a[r][na] / a[r][r], a[r][na + 1] / a[r][r]];
+        }
+        v
+    }
+
+    /// A^k x with A = I − m⁻¹ m̃.
+    fn apply_a_power(sim: &Simulation<D2>, x: &[[f64; 2]], k: usize) -> Vec<[f64; 2]> {
+        let (active, mt) = consistent_mass(sim);
+        let mut y = x.to_vec();
+        for _ in 0..k {
+            let mut next = y.clone();
+            for (r, &i) in active.iter().enumerate() {
+                for c in 0..2 {
+                    let mv: f64 = active
+                        .iter()
+                        .enumerate()
+                        .map(|(q, &j)| mt[r][q] * y[j][c])
+                        .sum();
+                    next[i][c] = y[i][c] - mv / sim.nodes.mass[i];
+                }
+            }
+            y = next;
+        }
+        y
+    }
+
+    fn max_difference(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x[0] - y[0]).abs().max((x[1] - y[1]).abs()))
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn fmpm_velocities_converge_to_the_consistent_mass_solution_as_k_grows() {
+        // m̃_k⁻¹ m̃ = I − A^k (notes §3.1), so v(k) − v = −A^k v exactly: the error falls with k
+        // at the rate of A's spectrum, and matches A^k v to round-off.
+        for shape in [ShapeFunction::UGimp, ShapeFunction::B2Spline] {
+            let mut sim = block(shape, false);
+            let exact = consistent_mass_velocity(&sim);
+            let orders = [1, 2, 4, 8, 16, 64];
+            let mut errors = Vec::new();
+            for &k in &orders {
+                let v = loop_velocity(&mut sim, k);
+                let error = max_difference(&v, &exact);
+                let predicted = apply_a_power(&sim, &exact, k);
+                let zero = vec![[0.0; 2]; predicted.len()];
+                let size = max_difference(&predicted, &zero);
+                assert!(
+                    (error - size).abs() < 1e-9 * (1.0 + size),
+                    "{shape:?} FMPM({k}): error {error}, |A^k v| {size}"
+                );
+                let along: Vec<[f64; 2]> = v
+                    .iter()
+                    .zip(&exact)
+                    .zip(&predicted)
+                    .map(|((a, b), c)| [a[0] - b[0] + c[0], a[1] - b[1] + c[1]])
+                    .collect();
+                assert!(
+                    max_difference(&along, &zero) < 1e-9,
+                    "{shape:?} FMPM({k}): v(k) ≠ (I − A^k) v"
+                );
+                errors.push(error);
+            }
+            if shape == ShapeFunction::UGimp {
+                // (The B2 consistent mass matrix of this block is nearly singular, so its exact
+                // solution is dominated by one slow mode; the identity above still holds.)
+                for w in errors.windows(2) {
+                    assert!(
+                        w[1] < w[0],
+                        "{shape:?}: errors must fall with k: {errors:?}"
+                    );
+                }
+                assert!(
+                    errors[5] < 1e-2 * errors[0],
+                    "{shape:?}: FMPM(64) error {errors:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn constrained_nodes_hold_their_prescribed_velocity_for_every_order() {
+        let mut sim = block(ShapeFunction::UGimp, true);
+        sim.bcs.evaluate(&sim.grid, 0.0);
+        sim.bcs.impose_on_momentum(&mut sim.nodes);
+        let constrained: Vec<(usize, usize)> = sim
+            .bcs
+            .list
+            .iter()
+            .filter(|bc| sim.nodes.active[bc.node as usize])
+            .map(|bc| (bc.node as usize, bc.axis as usize))
+            .collect();
+        assert!(!constrained.is_empty());
+        for k in 1..=16 {
+            let v = loop_velocity(&mut sim, k);
+            for &(i, a) in &constrained {
+                assert_eq!(v[i][a], 0.7, "FMPM({k}) node {i} axis {a}");
+            }
+        }
+    }
+}

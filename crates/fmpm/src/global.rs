@@ -65,8 +65,10 @@ impl<D: Dim> Simulation<D> {
                 QuantityFilter::Material(id) => self.bcs.total_reaction(k, |bc| bc.id == id as i32),
                 _ => self.bcs.total_reaction(k, |_| true),
             },
-            GlobalQuantity::GridAlpha => self.method.damping.grid,
-            GlobalQuantity::ParticleAlpha => self.method.damping.particle,
+            // The coefficients the next step will use, at the row time (notes §12.6).
+            GlobalQuantity::GridAlpha => self.damping.grid_alpha(self.clock.time),
+            GlobalQuantity::ParticleAlpha => self.damping.particle_alpha(self.clock.time),
+            GlobalQuantity::GridKineticEnergy => crate::damping::grid_kinetic_energy(&self.nodes).0,
         }
     }
 

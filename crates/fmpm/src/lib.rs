@@ -31,6 +31,7 @@
 #![deny(rustdoc::broken_intra_doc_links)]
 
 pub mod bcs;
+pub mod damping;
 pub mod dim;
 pub mod error;
 pub mod function;

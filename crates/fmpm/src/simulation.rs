@@ -3,14 +3,15 @@
 use std::time::Duration;
 
 use crate::bcs::{GridBcs, ParticleLoads, SymmetryPlane};
+use crate::damping::DampingState;
 use crate::dim::{Dim, D2, D3};
 use crate::error::{ModelError, RunError};
 use crate::generation::generate_particles;
 use crate::grid::{NodalFields, RegularGrid};
 use crate::materials::Material;
 use crate::model::{
-    Analysis, Damping, GlobalQuantity, GlobalQuantitySpec, LeaveLimit, Model, OutputUnits,
-    QuantityFilter, ShapeFunction, StrainUpdate,
+    Analysis, GlobalQuantity, GlobalQuantitySpec, LeaveLimit, Model, OutputUnits, QuantityFilter,
+    ShapeFunction, StrainUpdate,
 };
 use crate::model::{CustomTask, ParticleUpdate};
 use crate::particles::ParticleSet;
@@ -28,8 +29,6 @@ pub struct Method {
     pub strain_update: StrainUpdate,
     /// Terms in the incremental deformation gradient.
     pub def_grad_terms: usize,
-    /// Constant damping.
-    pub damping: Damping,
 }
 
 /// Time and step count.
@@ -137,6 +136,8 @@ pub struct Simulation<D: Dim> {
     pub materials: Vec<Material>,
     /// Method options.
     pub method: Method,
+    /// Damping coefficients and feedback state.
+    pub damping: DampingState,
     /// The particle-update method of the current step (PeriodicXPIC switches it).
     pub update: ParticleUpdate,
     /// Custom tasks, in input order.
@@ -239,6 +240,14 @@ impl<D: Dim> Simulation<D> {
             .iter()
             .map(|m| Material::new(m, model.analysis))
             .collect::<Result<Vec<_>, _>>()?;
+        for &(mat, alpha) in &model.method.damping.material_particle {
+            if mat >= model.materials.len() || !alpha.is_finite() {
+                return Err(ModelError::invalid(
+                    "Material PDamping",
+                    format!("material {} with α_p = {alpha}: expected an existing material and a finite value", mat + 1),
+                ));
+            }
+        }
         let particles = generate_particles(model, &grid)?;
         if particles.is_empty() {
             return Err(ModelError::invalid(
@@ -293,6 +302,7 @@ impl<D: Dim> Simulation<D> {
             grid,
             materials,
             method,
+            damping: DampingState::new(model.method.damping.clone(), model.materials.len()),
             update: ParticleUpdate::Flip,
             tasks,
             bcs,
@@ -424,7 +434,6 @@ fn resolve_method(model: &Model) -> Result<Method, ModelError> {
         shape: m.shape,
         strain_update: m.strain_update,
         def_grad_terms,
-        damping: m.damping,
     })
 }
 

@@ -19,6 +19,8 @@ pub enum GlobalQuantity {
     Displacement(usize),
     /// Total reaction force on the velocity BCs, component.
     Reaction(usize),
+    /// Σ ½|p_i|²/m_i over the nodes, from the momenta the step left on the grid.
+    GridKineticEnergy,
     /// Grid damping coefficient in use.
     GridAlpha,
     /// Particle damping coefficient in use.
@@ -39,6 +41,7 @@ impl GlobalQuantity {
             GlobalQuantity::Strain(k) => format!("e{}", VOIGT[k]),
             GlobalQuantity::Displacement(k) => format!("disp{}", AXES[k]),
             GlobalQuantity::Reaction(k) => format!("reaction{}", AXES[k]),
+            GlobalQuantity::GridKineticEnergy => "Grid Kinetic Energy".into(),
             GlobalQuantity::GridAlpha => "alpha".into(),
             GlobalQuantity::ParticleAlpha => "palpha".into(),
         }

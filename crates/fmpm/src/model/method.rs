@@ -1,5 +1,7 @@
 //! Method options and timing.
 
+use crate::function::UserFunction;
+
 /// NairnMPM analysis types supported by the engine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Analysis {
@@ -86,13 +88,74 @@ impl StrainUpdate {
     }
 }
 
-/// Constant grid and particle damping (`<Damping>`, `<PDamping>`), 1/time.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// A function of time with the scales that carry its units: value(t) = value_scale · f(time_scale · t).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeFunction {
+    /// f(t).
+    pub function: UserFunction,
+    /// Multiplies engine time to give the function's `t` (NairnMPM Legacy: 1e3, s → ms).
+    pub time_scale: f64,
+    /// Multiplies the function's value to give engine units.
+    pub value_scale: f64,
+}
+
+impl TimeFunction {
+    /// The value at engine time `t`.
+    pub fn at(&self, t: f64) -> f64 {
+        self.value_scale
+            * self.function.eval(&crate::function::FunctionArgs {
+                t: t * self.time_scale,
+                ..Default::default()
+            })
+    }
+}
+
+/// Nosé–Hoover-type feedback damping (`FeedbackDamping`, `PFeedbackDamping`):
+/// dα/dt = 2 g (K − K_T(t))/M from the grid kinetic energy K and mass M
+/// (`fmpm-algorithm-notes.md` §6.3, §12.6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeedbackDamping {
+    /// Gain g = Q⁻¹ (1/length²).
+    pub gain: f64,
+    /// Target kinetic energy K_T(t) (energy); `None` is 0.
+    pub target: Option<TimeFunction>,
+    /// Cap on the feedback part of α (1/time); `None` is uncapped.
+    pub max_alpha: Option<f64>,
+}
+
+/// Grid and particle damping (`<Damping>`, `<PDamping>`, their feedback forms and material
+/// `PDamping`), in 1/time. It acts only in the particle update.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Damping {
-    /// Grid damping α_g.
+    /// Constant grid damping α_g (ignored when `grid_function` is given).
     pub grid: f64,
-    /// Particle damping α_p.
+    /// Constant particle damping α_p (ignored when `particle_function` is given).
     pub particle: f64,
+    /// α_g as a function of time.
+    pub grid_function: Option<TimeFunction>,
+    /// α_p as a function of time.
+    pub particle_function: Option<TimeFunction>,
+    /// Feedback part of α_g.
+    pub grid_feedback: Option<FeedbackDamping>,
+    /// Feedback part of α_p.
+    pub particle_feedback: Option<FeedbackDamping>,
+    /// Material `PDamping` constants (0-based material, α_p): each replaces the whole α_p of
+    /// that material's particles, feedback part included.
+    pub material_particle: Vec<(usize, f64)>,
+}
+
+impl Damping {
+    /// The simple (non-feedback) α_g at time t.
+    pub fn grid_at(&self, t: f64) -> f64 {
+        self.grid_function.as_ref().map_or(self.grid, |f| f.at(t))
+    }
+
+    /// The simple (non-feedback) α_p at time t.
+    pub fn particle_at(&self, t: f64) -> f64 {
+        self.particle_function
+            .as_ref()
+            .map_or(self.particle, |f| f.at(t))
+    }
 }
 
 /// Method options.

@@ -21,7 +21,10 @@ pub use bcs::{BcDirection, BcStyle, NodeSelector, ParticleLoad, VelocityBc};
 pub use geometry::{Axis, Geometry, Region};
 pub use grid::{AxisCells, AxisSpec, GridSpec};
 pub use materials::{LinearElastic, MaterialSpec, MooneyRivlin, UJOption};
-pub use method::{Analysis, Damping, MethodOptions, ShapeFunction, StrainUpdate, Timing};
+pub use method::{
+    Analysis, Damping, FeedbackDamping, MethodOptions, ShapeFunction, StrainUpdate, TimeFunction,
+    Timing,
+};
 pub use regions::{Body, BodyShape, Hole, MaterialRegion};
 pub use tasks::{CustomTask, ParticleUpdate, PeriodicXpic, XpicSchedule};
 

@@ -64,6 +64,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         shapes,
         materials: mats,
         method: m,
+        damping,
         update: u,
         tasks,
         bcs,
@@ -98,7 +99,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
     });
     timed(t, "Update Momenta", || update_momenta(nodes, bcs, *u, &c));
     timed(t, "Update Particles", || {
-        update_particles(pts, shapes, nodes, scratch, bcs, m, *u, &c)
+        update_particles(pts, shapes, nodes, scratch, bcs, damping, *u, &c)
     })?;
     timed(t, "Update Strains Last", || {
         update_strains_last(pts, shapes, nodes, scratch, mats, bcs, m, *u, &c)
@@ -107,6 +108,15 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         run_custom_tasks(tasks, u, notices, &c)
     });
     timed(t, "Reset Elements", || {
-        reset_elements(pts, grid, left_grid, *leave_limit, notices, &c)
+        reset_elements(
+            pts,
+            grid,
+            nodes,
+            damping,
+            left_grid,
+            *leave_limit,
+            notices,
+            &c,
+        )
     })
 }

@@ -3,23 +3,31 @@
 //! A particle that enters a border ("edge") cell or leaves the grid has left the grid. As in
 //! NairnMPM it is pushed back into its previous cell by bisecting between its new position and
 //! x − Δt v; the run stops once more particles have left than the leave limit allows.
+//! As in NairnMPM, the feedback-damping coefficients are advanced first, from the nodal momenta
+//! the step leaves on the grid.
 
+use crate::damping::DampingState;
 use crate::dim::Dim;
 use crate::error::RunError;
+use crate::grid::NodalFields;
 use crate::grid::RegularGrid;
 use crate::particles::ParticleSet;
 use crate::simulation::Clock;
 
 /// Updates particle cells; returns an error when too many particles have left the grid.
 #[doc(alias = "ResetElementsTask")]
+#[allow(clippy::too_many_arguments)]
 pub fn reset_elements<D: Dim>(
     particles: &mut ParticleSet<D>,
     grid: &RegularGrid<D>,
+    nodes: &NodalFields<D>,
+    damping: &mut DampingState,
     left_grid: &mut usize,
     leave_limit: usize,
     notices: &mut Vec<String>,
     clock: &Clock,
 ) -> Result<(), RunError> {
+    damping.update_feedback(nodes, clock.time, clock.dt);
     for p in 0..particles.len() {
         let x = particles.position[p];
         match grid.cell_of(&x).filter(|c| !grid.is_edge_cell(c)) {

@@ -3,13 +3,14 @@
 //! formulas; FLIP is Sulsky, Zhou & Schreyer, Comput. Phys. Commun. 87, 236–252 (1995).
 
 use crate::bcs::GridBcs;
+use crate::damping::DampingState;
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
 use crate::model::ParticleUpdate;
 use crate::particles::ParticleSet;
 use crate::shape::ShapeBuffers;
-use crate::simulation::{Clock, Method, NodalScratch};
+use crate::simulation::{Clock, NodalScratch};
 use crate::update::{full_mass_loop, move_particles, Flip, Fmpm, Xpic};
 use rayon::prelude::*;
 
@@ -22,7 +23,7 @@ pub fn update_particles<D: Dim>(
     nodes: &NodalFields<D>,
     scratch: &mut NodalScratch<D>,
     bcs: &mut GridBcs,
-    method: &Method,
+    damping: &mut DampingState,
     update: ParticleUpdate,
     clock: &Clock,
 ) -> Result<(), RunError> {
@@ -59,21 +60,19 @@ pub fn update_particles<D: Dim>(
             Some(dt),
         );
     }
-    let alpha_g = method.damping.grid;
-    let alpha_p = vec![
-        method.damping.particle;
-        1 + particles.material.iter().copied().max().unwrap_or(0) as usize
-    ];
+    let alpha_g = damping.grid_alpha(clock.time);
+    damping.prepare_particle_alphas(clock.time);
+    let alpha_p = &damping.particle_by_material;
     let (v, a) = (&scratch.velocity, &scratch.acceleration);
     match update {
         ParticleUpdate::Flip => {
-            move_particles::<D, Flip>(particles, shapes, v, a, alpha_g, &alpha_p, clock)
+            move_particles::<D, Flip>(particles, shapes, v, a, alpha_g, alpha_p, clock)
         }
         ParticleUpdate::Fmpm { .. } => {
-            move_particles::<D, Fmpm>(particles, shapes, v, a, alpha_g, &alpha_p, clock)
+            move_particles::<D, Fmpm>(particles, shapes, v, a, alpha_g, alpha_p, clock)
         }
         ParticleUpdate::Xpic { .. } => {
-            move_particles::<D, Xpic>(particles, shapes, v, a, alpha_g, &alpha_p, clock)
+            move_particles::<D, Xpic>(particles, shapes, v, a, alpha_g, alpha_p, clock)
         }
     }
 }

@@ -1,1 +1,125 @@
-//! NairnMPM XML input → [`fmpm::Model`]. (Being written.)
+//! # fmpm-nairn: NairnMPM XML input → [`fmpm::Model`]
+//!
+//! Reads a NairnMPM input file (`<JANFEAInput>`, with its internal `<!ENTITY>` declarations
+//! expanded by `roxmltree`) into the engine's plain-data model, converting NairnMPM's units to
+//! the model's consistent mm-g-s system on the way (spec `nairnmpm-behaviour.md` §1). The engine
+//! never sees XML or units; this crate holds no physics beyond validation.
+//!
+//! ```no_run
+//! let input = fmpm_nairn::read_file(std::path::Path::new("input.xml"))?;
+//! for w in &input.warnings {
+//!     eprintln!("warning: {w}");
+//! }
+//! let model = input.model;
+//! # Ok::<(), fmpm_nairn::ReadError>(())
+//! ```
+//!
+//! Every error names the file, line, column, element and attribute and says what was expected
+//! ([`ReadError`]). Unknown elements and attributes are errors; NairnMPM commands the engine
+//! cannot run yet are errors that start with `not supported yet:`; commands that are accepted
+//! but ignored add a warning. `<Header>` and `<Mesh>` are read first (units and the grid are
+//! needed everywhere), then the other sections in file order; material names are resolved at
+//! the end, since `<Material>` follows `<MaterialPoints>`.
+//!
+//! ## Units
+//!
+//! | quantity | Legacy input | model | factor |
+//! |---|---|---|---|
+//! | lengths (grid, shapes, BC shapes, `thick`, `tolerance`) | mm (or the element's `units`: m, cm, mm, microns/um, in, ft) | mm | ×1 (×1e3, ×10, ×1, ×1e-3, ×25.4, ×304.8) |
+//! | `rho` | g/cm³ | g/mm³ | ×1e-3 |
+//! | `E`, `G`, `G1`, `G2`, `K` | MPa | Pa | ×1e6 |
+//! | `alpha` | ppm/K | 1/K | ×1e-6 (in every unit system, as NairnMPM) |
+//! | `MaxTime`, `TimeStep`, `ArchiveTime`, `GlobalArchiveTime`, `Timing step/max` | s (or `units` ms/msec ×1e-3, us/microsec ×1e-6) | s | as given |
+//! | DisBC/LoadBC `time` (start) | ms | s | ×1e-3 |
+//! | style-2 slopes, style-3/4 `time` (ω) | per ms | per s | ×1e3 |
+//! | LoadBC `load` | N | µN | ×1e6 |
+//! | style-6 functions | `t` in ms, `x,y,z` in mm; DisBC → mm/s, LoadBC → N | | `time_scale` 1e3, `length_scale` 1, `value_scale` 1 / 1e6 |
+//! | velocities, gravity, damping | mm/s, mm/s², 1/s | same | ×1 |
+//!
+//! With `<ConsistentUnits>` every factor in the table is 1, except that `units` attributes still
+//! convert (time to seconds, length to mm, as NairnMPM does, with a warning when the consistent
+//! unit differs) and `alpha` is still in ppm/K.
+//!
+//! ## Elements and attributes → model
+//!
+//! | XML | model |
+//! |---|---|
+//! | `Header/Analysis` 10, 11, 12 | [`Model::analysis`](fmpm::Model::analysis) (13 and FEA types rejected) |
+//! | `Header/Description` | [`Model::description`](fmpm::Model::description) (trimmed) |
+//! | `Header/ConsistentUnits length mass time` | unit factors; [`Model::output_units`](fmpm::Model::output_units) `Consistent("mm-g-s")` (else `Legacy`) |
+//! | `MPMHeader/MaxTime`, `Timing max` | `timing.max_time` |
+//! | `MPMHeader/TimeStep`, `Timing step` | `timing.time_step` |
+//! | `MPMHeader/TimeFactor`, `Timing CFL` | `timing.cfl_factor` |
+//! | `MPMHeader/ArchiveTime` | [`Model::archive_time`](fmpm::Model::archive_time) |
+//! | `MPMHeader/ArchiveRoot` | [`Model::archive_root`](fmpm::Model::archive_root) |
+//! | `MPMHeader/GlobalArchiveTime` | `global_archive.interval` |
+//! | `MPMHeader/GlobalArchive type mat matname pt` | `global_archive.quantities`: types Kinetic/Strain/Work Energy, Grid Kinetic Energy, velx.., sxx.., exx.., dispx.., reactionx.., alpha, palpha; `mat` 1-based → `Material(mat−1)`, `mat=0` → `All`, `matname` wins; reactions: `mat=ID` → `BcId`; `pt="x,y[,z]"` → `NearestParticle` |
+//! | `MPMHeader/MPMArchiveOrder`, `CrackArchiveOrder`, `MPMArchive` | accepted; output selection only |
+//! | `MPMHeader/MatlPtsPerElement` | [`Model::points_per_cell`](fmpm::Model::points_per_cell) |
+//! | `MPMHeader/GIMP type` | `method.shape`: none/uGIMP/GIMP/1 → `UGimp`, Classic/Dirac/0 → `Classic`, B2SPLINE/6, B2GIMP/5; no `<GIMP>` → `Classic` |
+//! | `MPMHeader/MPMMethod` 0, 2, 3 + `SkipPostExtrapolation` | `method.strain_update`: `Usf`, `UsavgPlus`/`UsavgMinus`, `UslPlus`/`UslMinus` |
+//! | `MPMHeader/DefGradTerms` | `method.def_grad_terms` |
+//! | `MPMHeader/Damping`, `PDamping` | `method.damping.grid`, `.particle` |
+//! | `MPMHeader/LeaveLimit` | [`Model::leave_limit`](fmpm::Model::leave_limit) `Count` |
+//! | `Mesh/Grid xmin..zmax thickness units` | [`Model::grid`](fmpm::Model::grid) axes (reversed limits swapped) and `thickness` (default 1; ignored in 3D) |
+//! | `Grid/Horiz`, `Vert`, `Depth` `nx/ny/nz` or `cellsize`, `symmin`, `symmax` | `AxisSpec::cells` `Count`/`Size`, `symmetry_min`, `symmetry_max` |
+//! | `MaterialPoints/Body mat matname angle thick vx vy vz temp` | `MaterialRegion::Body`: `material` (0-based; `matname` wins), `angle`, `thickness`, `velocity`, `temperature` |
+//! | `Body/vel0X`, `vel0Y`, `vel0Z` (functions of x, y, z) | `Body::velocity_functions` |
+//! | `Body/MatlPtsPerElement` | `Body::points_per_cell` (when it differs from the model's) |
+//! | `Body/Rect`, `Oval`, `Polygon/pt`, `Box`, `Sphere`, `Cylinder axis radius`, with child shapes as cut-outs | `BodyShape::Region` ([`Geometry`](fmpm::model::Geometry)`::Rect`, ...; `Region::cutouts`) |
+//! | `Body/PointList/pt x y z` | `BodyShape::Points` |
+//! | `MaterialPoints/Hole` with shapes | `MaterialRegion::Hole` |
+//! | shape coordinates `min`, `max`, `max+2`, `min-1` | user grid limits ± k × smallest cell side |
+//! | `Material Type="1" Name` with `rho E nu G alpha` | `MaterialSpec::LinearElastic` (any two of E, nu, G; `alpha` default 40) |
+//! | `Material Type="8" Name` with `rho G1 G2 K` or `rho E nu`, `UJOption alpha` | `MaterialSpec::MooneyRivlin` (G1 = E/(2(1+ν)) − G2, K = E/(3(1−2ν)); `alpha` default 0) |
+//! | `GridBCs/BCLine x1 y1 x2 y2 tolerance` | `NodeSelector::Region(Geometry::Line)` (tolerance default 0.1 × smallest cell, `*k` = k cells) |
+//! | `GridBCs/LdRect`, `BCBox` | `NodeSelector::Region(Geometry::Rect / Box)` |
+//! | `DisBC dir style vel/disp time/ftime function id` | [`VelocityBc`](fmpm::model::VelocityBc) with [`BcStyle`](fmpm::model::BcStyle) 1, 2, 3, 4, 6 |
+//! | `ParticleBCs/LdRect`, `BCBox`, `BCLine` with `LoadBC dir style load time function`, `net`, `perParticle` | [`ParticleLoad`](fmpm::model::ParticleLoad) (`net` applies to the loads after it) |
+//! | `Gravity/BodyXForce`, `BodyYForce`, `BodyZForce` | [`Model::gravity`](fmpm::Model::gravity) |
+//!
+//! Rejected as "not supported yet" (among others): axisymmetric analyses, CPDI and Finite GIMP,
+//! feedback and function damping, the removed `PIC` damping attribute and `<XPIC>` (schedule the
+//! PeriodicXPIC custom task instead), every custom task (PeriodicXPIC included, for now),
+//! skewed and silent BCs, temperature/concentration BCs and fluxes, traction BCs, heat
+//! conduction (`<Thermal>`), diffusion, cracks, multimaterial mode, tartan and explicit meshes,
+//! material types other than 1 and 8, rotated and image bodies.
+
+#![warn(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
+
+mod bcs;
+mod bodies;
+mod coords;
+mod error;
+mod header;
+mod materials;
+mod mesh;
+mod reader;
+mod shapes;
+mod units;
+mod xml;
+
+pub use error::ReadError;
+
+/// A model read from a NairnMPM input file, with the reader's warnings.
+#[derive(Debug, Clone)]
+pub struct NairnInput {
+    /// The model, in consistent mm-g-s units (or the input's consistent units).
+    pub model: fmpm::Model,
+    /// Commands accepted but ignored, or accepted with a caveat, as `file:line:col: <el>: text`.
+    pub warnings: Vec<String>,
+}
+
+/// Reads a NairnMPM XML file; I/O errors become a [`ReadError`] with line 0.
+pub fn read_file(path: &std::path::Path) -> Result<NairnInput, ReadError> {
+    let file = path.display().to_string();
+    let xml = std::fs::read_to_string(path)
+        .map_err(|e| ReadError::without_position(&file, format!("cannot read the file: {e}")))?;
+    read_str(&xml, &file)
+}
+
+/// Reads NairnMPM XML text; `file_name` is used in messages.
+pub fn read_str(xml: &str, file_name: &str) -> Result<NairnInput, ReadError> {
+    reader::read(xml, file_name)
+}

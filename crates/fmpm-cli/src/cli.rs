@@ -1,0 +1,89 @@
+//! The command line (clap derive). Every argument has help, wrapped at 80 columns.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// fmpm: a material point method engine that runs NairnMPM XML input files.
+#[derive(Debug, Parser)]
+#[command(name = "fmpm", version, max_term_width = 80, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a simulation and write its archives.
+    ///
+    /// Writes, relative to the input file's folder (as NairnMPM does) or to --output DIR, the
+    /// global archive <ArchiveRoot>.global, one VTK file <ArchiveRoot><step>.vtu per particle
+    /// archive with a <ArchiveRoot>.pvd collection for ParaView, and the run log
+    /// <ArchiveRoot>.log.txt. Exit status: 0 when the run finished, 2 for bad input, 1 when the
+    /// run failed (the archives written until then stay readable).
+    Run(RunArgs),
+    /// Read and validate an input file without running it.
+    ///
+    /// Builds the simulation (grid, particles, time step) and prints a summary. Exit status: 0
+    /// when the input is valid, 2 when it is not.
+    Check(CheckArgs),
+}
+
+/// `fmpm run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The NairnMPM XML input file.
+    pub input: PathBuf,
+    /// Write outputs under DIR instead of the input file's folder (the global archive becomes
+    /// DIR/<ArchiveRoot>.global).
+    #[arg(short, long, value_name = "DIR")]
+    pub output: Option<PathBuf>,
+    /// Number of worker threads [default: all cores].
+    #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub threads: Option<u32>,
+    /// Print no banner, progress or report (warnings and errors still go to stderr).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `fmpm check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The NairnMPM XML input file.
+    pub input: PathBuf,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn every_argument_has_help() {
+        fn check(cmd: &clap::Command, path: &str) {
+            for arg in cmd.get_arguments() {
+                assert!(
+                    arg.get_help().is_some(),
+                    "{path} {} has no help",
+                    arg.get_id()
+                );
+            }
+            for sub in cmd.get_subcommands() {
+                assert!(
+                    sub.get_about().is_some(),
+                    "{path} {} has no help",
+                    sub.get_name()
+                );
+                check(sub, &format!("{path} {}", sub.get_name()));
+            }
+        }
+        check(&Cli::command(), "fmpm");
+    }
+}

@@ -1,0 +1,216 @@
+//! `fmpm check` and `fmpm run` on a tiny block input (see `common/mod.rs`).
+
+mod common;
+
+use common::{fmpm, pvd_files, Block, ARCHIVE_STEPS, GLOBAL_ROWS, PARTICLES};
+use predicates::prelude::*;
+use predicates::str::contains;
+
+#[test]
+fn check_prints_a_summary_and_exits_0() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = Block::default().write(dir.path(), "block.xml");
+    fmpm()
+        .arg("check")
+        .arg(&input)
+        .assert()
+        .success()
+        .stdout(contains("2D Plane Strain MPM Analysis"))
+        .stdout(contains(format!("particles  {PARTICLES}")))
+        .stdout(contains("dt         0.01 ms"))
+        .stdout(contains("steps      31"));
+    // check writes nothing.
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn run_writes_the_global_archive_vtk_series_and_log_beside_the_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = Block::default().write(dir.path(), "block.xml");
+    fmpm()
+        .args(["run", "--quiet"])
+        .arg(&input)
+        .assert()
+        .success()
+        .stderr(predicate::str::is_empty());
+    let out = dir.path().join("out");
+
+    let global = std::fs::read_to_string(out.join("run.global")).unwrap();
+    let lines: Vec<&str> = global.lines().collect();
+    assert_eq!(lines[0], "#setColor\tblack\tblue\tred");
+    assert_eq!(
+        lines[1],
+        "#setName\t\"velx mat 1\"\t\"Kinetic Energy\"\t\"Strain Energy\""
+    );
+    assert_eq!(lines.len() - 2, GLOBAL_ROWS, "{global}");
+    // KE = ½ ρ A t v² = ½ (1.5e-3 g/mm³)(40 mm²)(1 mm)(1000 mm/s)² = 3e4 nJ = 3e-5 J.
+    assert!(
+        lines[2].starts_with("0.01\t1.000000e+03\t3.000000e-05\t"),
+        "{}",
+        lines[2]
+    );
+    assert!(lines.last().unwrap().starts_with("0.31\t"), "{global}");
+
+    let files = pvd_files(&out.join("run.pvd"));
+    let want: Vec<String> = ARCHIVE_STEPS
+        .iter()
+        .map(|s| format!("run.{s}.vtu"))
+        .collect();
+    assert_eq!(files, want);
+    for f in &files {
+        let vtu = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(
+            vtu.contains(&format!("NumberOfPoints=\"{PARTICLES}\"")),
+            "{f}"
+        );
+    }
+
+    let log = std::fs::read_to_string(out.join("run.log.txt")).unwrap();
+    for want in [
+        "10 x 4 mm elastic block moving at constant velocity",
+        "Material 1: Block",
+        "Expected steps:   31",
+        "Ended:            finished",
+        "Steps:            31",
+        "Update Strains Last",
+    ] {
+        assert!(log.contains(want), "log lacks {want:?}:\n{log}");
+    }
+}
+
+#[test]
+fn output_dir_holds_every_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = Block::default().write(dir.path(), "block.xml");
+    let target = dir.path().join("results");
+    fmpm()
+        .args(["run", "-q", "--threads", "1", "--output"])
+        .arg(&target)
+        .arg(&input)
+        .assert()
+        .success();
+    for f in [
+        "run.global",
+        "run.pvd",
+        "run.log.txt",
+        "run.0.vtu",
+        "run.31.vtu",
+    ] {
+        assert!(target.join("out").join(f).is_file(), "{f}");
+    }
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn run_reports_banner_progress_and_timers_on_stderr() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = Block::default().write(dir.path(), "block.xml");
+    fmpm()
+        .args(["run", "-j", "2"])
+        .arg(&input)
+        .assert()
+        .success()
+        .stdout(predicate::str::is_empty())
+        .stderr(contains("analysis   2D Plane Strain MPM Analysis"))
+        .stderr(contains("method     USAVG (+2nd extrap) / uGIMP"))
+        .stderr(contains(format!("particles  {PARTICLES}")))
+        .stderr(contains("threads    2"))
+        .stderr(contains("steps      31 expected"))
+        // Not a terminal: plain progress lines about every 10%.
+        .stderr(contains("step 3/31"))
+        .stderr(contains("Update Particles"))
+        .stderr(contains("particle-updates/s on 2 threads"));
+}
+
+#[test]
+fn a_malformed_file_exits_2_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("broken.xml");
+    std::fs::write(
+        &input,
+        "<?xml version='1.0'?>\n<JANFEAInput version='3'>\n  <Header>\n",
+    )
+    .unwrap();
+    for cmd in ["check", "run"] {
+        fmpm()
+            .arg(cmd)
+            .arg(&input)
+            .assert()
+            .code(2)
+            .stderr(contains("Error: "))
+            .stderr(contains(input.display().to_string()));
+    }
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn a_missing_file_exits_2_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("nowhere.xml");
+    fmpm()
+        .arg("run")
+        .arg(&input)
+        .assert()
+        .code(2)
+        .stderr(contains("Error: "))
+        .stderr(contains("nowhere.xml"));
+}
+
+#[test]
+fn a_model_without_particles_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = Block::default().xml().replace(
+        r#"<Rect xmin="0" xmax="10" ymin="0" ymax="4"/>"#,
+        r#"<Rect xmin="100" xmax="110" ymin="0" ymax="4"/>"#,
+    );
+    let input = dir.path().join("empty.xml");
+    std::fs::write(&input, text).unwrap();
+    fmpm()
+        .arg("check")
+        .arg(&input)
+        .assert()
+        .code(2)
+        .stderr(contains("Error: "))
+        .stderr(contains("empty.xml"));
+}
+
+#[test]
+fn bad_arguments_exit_2() {
+    fmpm()
+        .args(["run", "--threads", "0", "x.xml"])
+        .assert()
+        .code(2);
+    fmpm().arg("frobnicate").assert().code(2);
+}
+
+#[test]
+fn a_failed_run_exits_1_and_keeps_readable_archives() {
+    // At 1e5 mm/s the block reaches the grid's border cells within a few steps; more than 1%
+    // of the particles leaving stops the run.
+    let dir = tempfile::tempdir().unwrap();
+    let block = Block {
+        vx: 1e5,
+        xmax: 12.0,
+        ..Block::default()
+    };
+    let input = block.write(dir.path(), "leaves.xml");
+    fmpm()
+        .args(["run", "-q"])
+        .arg(&input)
+        .assert()
+        .code(1)
+        .stderr(contains("Error: "))
+        .stderr(contains("left the grid"));
+    let out = dir.path().join("out");
+    let global = std::fs::read_to_string(out.join("run.global")).unwrap();
+    assert!(global.starts_with("#setColor\tblack\tblue\tred\n#setName\t"));
+    assert!(global.ends_with('\n'), "the last row is complete");
+    let files = pvd_files(&out.join("run.pvd"));
+    assert_eq!(files[0], "run.0.vtu");
+    for f in &files {
+        let vtu = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(vtu.trim_end().ends_with("</VTKFile>"), "{f} is complete");
+    }
+    let log = std::fs::read_to_string(out.join("run.log.txt")).unwrap();
+    assert!(log.contains("Ended:            ERROR: "), "{log}");
+}

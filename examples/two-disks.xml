@@ -15,7 +15,7 @@
   <!-- fmpm's main example: two elastic disks in a head-on impact (plane strain).
        The disks approach, collide near t = 5.5 ms, rebound and separate; with symmetry
        planes on all four grid edges the rebounding disks meet the planes and come back.
-       Run it with:  cargo run --release -p fmpm-cli -- run examples/two-disks.xml
+       Run it with the command in the README.
        Outputs go to examples/out/: run.global (NairnMPM global archive), run.pvd with one
        .vtu per archive (open the .pvd in ParaView), and run.log. -->
   <Header>

@@ -74,7 +74,7 @@ fn load(input: &Path) -> Result<(Model, AnySimulation), Failure> {
         })
     })?;
     for w in &parsed.warnings {
-        eprintln!("warning: {shown}: {w}");
+        eprintln!("warning: {w}");
     }
     let sim = AnySimulation::new(&parsed.model)
         .map_err(|e| Failure::Input(anyhow!(e).context(format!("invalid model in {shown}"))))?;

@@ -113,7 +113,11 @@ impl fmt::Display for Comparison {
                 c.name,
                 c.relative,
                 c.absolute,
-                if c.round_off_zero { ", round-off-zero column" } else { "" },
+                if c.round_off_zero {
+                    ", round-off-zero column"
+                } else {
+                    ""
+                },
                 if c.passed { "" } else { "  FAIL" }
             )?;
         }
@@ -134,7 +138,12 @@ fn interpolate(ts: &[f64], ys: &[f64], t: f64) -> Option<f64> {
 }
 
 /// Compares `candidate` with `reference` (the `compare_global.py` measure).
-pub fn compare(reference: &GlobalTable, candidate: &GlobalTable, rtol: f64, atol: f64) -> Comparison {
+pub fn compare(
+    reference: &GlobalTable,
+    candidate: &GlobalTable,
+    rtol: f64,
+    atol: f64,
+) -> Comparison {
     let times: Vec<f64> = candidate.rows.iter().map(|r| r[0]).collect();
     let mut columns = Vec::new();
     for (ri, name) in reference.names.iter().enumerate() {
@@ -206,7 +215,11 @@ impl ParticleTable {
             .collect();
         let rows = lines
             .filter(|l| !l.trim().is_empty())
-            .map(|l| l.split(',').map(|s| s.trim().parse::<f64>()).collect::<Result<Vec<_>, _>>())
+            .map(|l| {
+                l.split(',')
+                    .map(|s| s.trim().parse::<f64>())
+                    .collect::<Result<Vec<_>, _>>()
+            })
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| e.to_string())?;
         Ok(ParticleTable { names, rows })
@@ -223,7 +236,8 @@ impl ParticleTable {
 mod tests {
     use super::*;
 
-    const REF: &str = "#setColor\tblack\tblue\n#setName\t\"a\"\t\"b\"\n1\t1.0\t0\n2\t2.0\t1e-12\n3\t4.0\t0\n";
+    const REF: &str =
+        "#setColor\tblack\tblue\n#setName\t\"a\"\t\"b\"\n1\t1.0\t0\n2\t2.0\t1e-12\n3\t4.0\t0\n";
 
     #[test]
     fn identical_archives_have_zero_deviation() {
@@ -251,4 +265,150 @@ mod tests {
         let cand = GlobalTable::parse("#setName\t\"a\"\n1\t1\n2\t2\n3\t4\n").unwrap();
         assert!(!compare(&r, &cand, 1e-3, 1e-9).passed());
     }
+}
+
+/// What running one reference case gave.
+#[derive(Debug)]
+pub enum CaseOutcome {
+    /// The case ran; here is its comparison and particle check.
+    Ran {
+        /// Global-archive comparison.
+        global: Comparison,
+        /// Problems found in the particle archives (empty when they agree).
+        particle_problems: Vec<String>,
+        /// Particle count.
+        particles: usize,
+    },
+    /// The reader reports a feature that is not supported yet.
+    Unsupported(String),
+}
+
+/// Runs the reference case in `dir` (its `input.xml`) through the reader, the engine and the
+/// global-archive writer, and compares with `global.tsv` and `particles_initial.csv`.
+pub fn run_case(dir: &Path, rtol: f64) -> Result<CaseOutcome, String> {
+    let input = dir.join("input.xml");
+    let parsed = match fmpm_nairn::read_file(&input) {
+        Ok(p) => p,
+        Err(e) if e.to_string().contains("not supported yet") => {
+            return Ok(CaseOutcome::Unsupported(e.to_string()))
+        }
+        Err(e) => return Err(e.to_string()),
+    };
+    let sim = fmpm::AnySimulation::new(&parsed.model).map_err(|e| e.to_string())?;
+    let out = std::env::temp_dir().join(format!(
+        "fmpm-conformance-{}-{}",
+        dir.file_name().and_then(|n| n.to_str()).unwrap_or("case"),
+        std::process::id()
+    ));
+    let result = match sim {
+        fmpm::AnySimulation::D2(mut s) => run_and_compare(&mut s, dir, &out, rtol),
+        fmpm::AnySimulation::D3(mut s) => run_and_compare(&mut s, dir, &out, rtol),
+    };
+    let _ = std::fs::remove_dir_all(&out);
+    result
+}
+
+fn run_and_compare<D: fmpm::Dim>(
+    sim: &mut fmpm::Simulation<D>,
+    dir: &Path,
+    out: &Path,
+    rtol: f64,
+) -> Result<CaseOutcome, String>
+where
+    fmpm_output::RunArchives: fmpm::ArchiveSink<D>,
+{
+    let read = |name: &str| {
+        std::fs::read_to_string(dir.join(name))
+            .map_err(|e| format!("{}: {e}", dir.join(name).display()))
+    };
+    let initial = ParticleTable::parse(&read("particles_initial.csv")?)?;
+    let mut particle_problems = check_particles(sim, &initial, 1e-9, "initial");
+    let paths = fmpm_output::ArchivePaths::new(out, &sim.archive.root);
+    let mut archives =
+        fmpm_output::RunArchives::create(&paths, &sim.archive).map_err(|e| e.to_string())?;
+    sim.run(&mut archives).map_err(|e| e.to_string())?;
+    let candidate = std::fs::read_to_string(paths.global()).map_err(|e| e.to_string())?;
+    let global = compare(
+        &GlobalTable::parse(&read("global.tsv")?)?,
+        &GlobalTable::parse(&candidate)?,
+        rtol,
+        1e-9,
+    );
+    // The final state agrees far less tightly than the initial one (10 digits in the CSV, and
+    // hundreds of steps of round-off), so it is compared against the spread of each column.
+    let last = ParticleTable::parse(&read("particles_final.csv")?)?;
+    particle_problems.extend(check_particles(sim, &last, 1e-4, "final"));
+    Ok(CaseOutcome::Ran {
+        global,
+        particle_problems,
+        particles: sim.particles.len(),
+    })
+}
+
+/// Compares positions and velocities (and for the initial table also masses, materials and
+/// cells) with a NairnMPM particle table. Differences are relative to each column's largest
+/// magnitude, but never to less than 1e-6 of the largest component of the same kind, so that
+/// components that are zero by symmetry compare as round-off.
+fn check_particles<D: fmpm::Dim>(
+    sim: &fmpm::Simulation<D>,
+    table: &ParticleTable,
+    tol: f64,
+    which: &str,
+) -> Vec<String> {
+    let mut problems = Vec::new();
+    let p = &sim.particles;
+    if table.rows.len() != p.len() {
+        problems.push(format!(
+            "{which}: {} particles, NairnMPM has {}",
+            p.len(),
+            table.rows.len()
+        ));
+        return problems;
+    }
+    let axes = ["x", "y", "z"];
+    let mut columns: Vec<(&str, usize, Vec<f64>)> = Vec::new();
+    for (a, name) in axes.iter().enumerate().take(D::N) {
+        columns.push((name, 0, p.position.iter().map(|x| x[a]).collect()));
+    }
+    for (a, name) in ["vx", "vy", "vz"].iter().enumerate().take(D::N) {
+        columns.push((name, 1, p.velocity.iter().map(|v| v[a]).collect()));
+    }
+    if which == "initial" {
+        columns.push(("mass", 2, p.mass.clone()));
+        columns.push((
+            "material",
+            3,
+            p.material.iter().map(|&m| m as f64 + 1.0).collect(),
+        ));
+        columns.push(("elem", 4, p.cell.iter().map(|&c| c as f64 + 1.0).collect()));
+    }
+    let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let mut kind_scale = [0.0f64; 5];
+    for (name, kind, _) in &columns {
+        if let Some(theirs) = table.column(name) {
+            kind_scale[*kind] = kind_scale[*kind].max(max_abs(&theirs));
+        }
+    }
+    for (name, kind, ours) in columns {
+        let Some(theirs) = table.column(name) else {
+            problems.push(format!("{which}: no column {name} in the reference"));
+            continue;
+        };
+        let scale = max_abs(&theirs).max(1e-6 * kind_scale[kind]).max(1e-300);
+        let (worst, at) = ours
+            .iter()
+            .zip(&theirs)
+            .enumerate()
+            .map(|(k, (a, b))| ((a - b).abs() / scale, k))
+            .fold((0.0, 0), |w, x| if x.0 > w.0 { x } else { w });
+        if worst > tol {
+            problems.push(format!(
+                "{which} {name}: particle {} differs by {worst:.2e} of the column maximum ({} vs {})",
+                at + 1,
+                ours[at],
+                theirs[at]
+            ));
+        }
+    }
+    problems
 }

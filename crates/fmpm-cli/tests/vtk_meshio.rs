@@ -1,7 +1,8 @@
 //! The VTK series read back by an independent reader, Python's `meshio`: every `.vtu` the
 //! `.pvd` lists loads, with one vertex per particle and the documented arrays.
 //!
-//! Skips (with a message) when `python3 -c "import meshio"` fails; install it with
+//! Uses `$FMPM_PYTHON` (scripts/test points it at a virtual environment with meshio), else
+//! `python3`. Skips (with a message) when that interpreter cannot import meshio; install it with
 //! `python3 -m pip install meshio`.
 
 mod common;
@@ -36,7 +37,7 @@ print("meshio read", len(times), "files")
 "#;
 
 fn meshio_available() -> bool {
-    Command::new("python3")
+    Command::new(python())
         .args(["-c", "import meshio"])
         .output()
         .map(|o| o.status.success())
@@ -56,7 +57,7 @@ fn meshio_reads_every_archive_of_the_series() {
     let input = Block::default().write(dir.path(), "block.xml");
     fmpm().args(["run", "-q"]).arg(&input).assert().success();
     let pvd = dir.path().join("out/run.pvd");
-    let out = Command::new("python3")
+    let out = Command::new(python())
         .args(["-c", SCRIPT])
         .arg(&pvd)
         .arg(PARTICLES.to_string())
@@ -72,4 +73,10 @@ fn meshio_reads_every_archive_of_the_series() {
         stdout.contains(&format!("meshio read {} files", ARCHIVE_STEPS.len())),
         "{stdout}"
     );
+}
+
+/// The Python interpreter: `$FMPM_PYTHON` (set by `scripts/test` to a virtual environment with
+/// meshio), else `python3`.
+fn python() -> String {
+    std::env::var("FMPM_PYTHON").unwrap_or_else(|_| "python3".to_string())
 }

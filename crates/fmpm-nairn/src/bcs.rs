@@ -1,5 +1,4 @@
-//! `<GridBCs>`, `<ParticleBCs>`, `<Gravity>` and `<CustomTasks>` (spec `nairnmpm-behaviour.md`
-//! §8).
+//! `<GridBCs>`, `<ParticleBCs>` and `<Gravity>` (spec `nairnmpm-behaviour.md` §8).
 
 use crate::coords::parse_number;
 use crate::mesh::GridInfo;
@@ -389,23 +388,6 @@ pub(crate) fn read_gravity(
             return Err(ctx.error(c, None, "a z acceleration in a 2D analysis"));
         }
         model.gravity[k] = g;
-    }
-    Ok(())
-}
-
-/// Reads `<CustomTasks>`: no task is implemented yet.
-pub(crate) fn read_custom_tasks(ctx: &mut Ctx, node: Node) -> Result<()> {
-    ctx.check_attributes(node, &[])?;
-    if let Some(c) = ctx.children(node)?.into_iter().next() {
-        if name(c) != "Schedule" {
-            return Err(ctx.unknown_element(c, &["Schedule"]));
-        }
-        let task = ctx.req_attr(c, "name")?;
-        return Err(if task == "PeriodicXPIC" {
-            ctx.unsupported(c, Some("name"), "PeriodicXPIC custom task")
-        } else {
-            ctx.unsupported(c, Some("name"), format!("custom task {task}"))
-        });
     }
     Ok(())
 }

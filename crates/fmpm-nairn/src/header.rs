@@ -1,6 +1,7 @@
 //! `<Header>` and `<MPMHeader>`: analysis type, units, method options, timing and the global
 //! archive (spec `nairnmpm-behaviour.md` §1, §4, §5.1, §7; `mpm-methods-and-simulation-timing.md`).
 
+use crate::damping::{read_damping, read_feedback};
 use crate::reader::Pending;
 use crate::units::{consistent_system, Units};
 use crate::xml::{name, Ctx, Result};
@@ -122,7 +123,7 @@ fn read_analysis(ctx: &Ctx, c: Node) -> Result<Analysis> {
 }
 
 /// MPMHeader elements that are read into the model.
-const MPM_HEADER_CHILDREN: [&str; 19] = [
+const MPM_HEADER_CHILDREN: [&str; 21] = [
     "MaxTime",
     "TimeStep",
     "TimeFactor",
@@ -141,13 +142,14 @@ const MPM_HEADER_CHILDREN: [&str; 19] = [
     "DefGradTerms",
     "Damping",
     "PDamping",
+    "FeedbackDamping",
+    "PFeedbackDamping",
     "LeaveLimit",
 ];
 
 /// What to say about MPMHeader commands that NairnMPM has but fmpm does not (yet).
 fn mpm_header_unsupported(element: &str) -> Option<&'static str> {
     Some(match element {
-        "FeedbackDamping" | "PFeedbackDamping" => "feedback damping",
         "DeleteLimit" => "<DeleteLimit> (deleting particles with non-finite values)",
         "TrackParticleSpin" | "TrackGradV" => "particle spin / velocity gradient tracking",
         "ExtrapolateRigid" => "<ExtrapolateRigid> (rigid materials)",
@@ -193,6 +195,8 @@ pub(crate) fn read_mpm_header<'a, 'i>(
                 | "DefGradTerms"
                 | "Damping"
                 | "PDamping"
+                | "FeedbackDamping"
+                | "PFeedbackDamping"
                 | "LeaveLimit"
         ) {
             if seen.contains(&el) {
@@ -281,8 +285,19 @@ pub(crate) fn read_mpm_header<'a, 'i>(
                 }
                 model.method.def_grad_terms = Some(k as usize);
             }
-            "Damping" => model.method.damping.grid = damping(ctx, c)?,
-            "PDamping" => model.method.damping.particle = damping(ctx, c)?,
+            // A later element replaces an earlier one, constant and function together.
+            "Damping" => {
+                let d = &mut model.method.damping;
+                (d.grid, d.grid_function) = read_damping(ctx, c)?;
+            }
+            "PDamping" => {
+                let d = &mut model.method.damping;
+                (d.particle, d.particle_function) = read_damping(ctx, c)?;
+            }
+            "FeedbackDamping" => model.method.damping.grid_feedback = Some(read_feedback(ctx, c)?),
+            "PFeedbackDamping" => {
+                model.method.damping.particle_feedback = Some(read_feedback(ctx, c)?)
+            }
             "LeaveLimit" => {
                 let n = ctx.text_int(c)?;
                 if n < 0 {
@@ -404,39 +419,6 @@ fn read_gimp(ctx: &Ctx, c: Node) -> Result<ShapeFunction> {
             ))
         }
     })
-}
-
-/// `<Damping>`/`<PDamping>`: a constant in 1/time.
-fn damping(ctx: &Ctx, c: Node) -> Result<f64> {
-    // PIC first: it has a specific replacement to point to.
-    let first = ["PIC", "function"]
-        .into_iter()
-        .find(|a| c.attribute(*a).is_some())
-        .or_else(|| c.attributes().next().map(|a| a.name()));
-    if let Some(a) = first {
-        return Err(match a {
-            "PIC" => ctx.unsupported(
-                c,
-                Some("PIC"),
-                format!(
-                    "the PIC attribute on <{}> was removed from NairnMPM; schedule the \
-                     PeriodicXPIC custom task instead",
-                    name(c)
-                ),
-            ),
-            "function" => ctx.unsupported(
-                c,
-                Some("function"),
-                "damping as a function of time (only a constant is supported)",
-            ),
-            other => ctx.unsupported(
-                c,
-                Some(other),
-                format!("attribute '{other}' on <{}>", name(c)),
-            ),
-        });
-    }
-    ctx.text_f64(c, &[])
 }
 
 /// Supported global quantities, for messages.

@@ -34,11 +34,18 @@
 //! | style-2 slopes, style-3/4 `time` (ω) | per ms | per s | ×1e3 |
 //! | LoadBC `load` | N | µN | ×1e6 |
 //! | style-6 functions | `t` in ms, `x,y,z` in mm; DisBC → mm/s, LoadBC → N | | `time_scale` 1e3, `length_scale` 1, `value_scale` 1 / 1e6 |
-//! | velocities, gravity, damping | mm/s, mm/s², 1/s | same | ×1 |
+//! | velocities, gravity | mm/s, mm/s² | same | ×1 |
+//! | `Damping`, `PDamping` (MPMHeader and Material), `FeedbackDamping`/`PFeedbackDamping` `max` | 1/s | 1/s | ×1 |
+//! | `Damping`/`PDamping` `function` | `t` in ms, value 1/s | | `time_scale` 1e3, `value_scale` 1 |
+//! | `FeedbackDamping`/`PFeedbackDamping` gain (Q⁻¹) | 1/mm² | 1/mm² | ×1 |
+//! | `FeedbackDamping`/`PFeedbackDamping` `target` | `t` in ms, value µJ | nJ | `time_scale` 1e3, `value_scale` 1e3 |
+//! | PeriodicXPIC `periodicTime` | ms | s | ×1e-3 |
 //!
 //! With `<ConsistentUnits>` every factor in the table is 1, except that `units` attributes still
 //! convert (time to seconds, length to mm, as NairnMPM does, with a warning when the consistent
-//! unit differs) and `alpha` is still in ppm/K.
+//! unit differs) and `alpha` is still in ppm/K. Functions of time then get `t` in the consistent
+//! time unit (`time_scale` 1): the ms of Legacy units is NairnMPM's "alternative" time unit,
+//! which is the consistent one there (spec §1.2 turns off every Legacy scaling).
 //!
 //! ## Elements and attributes → model
 //!
@@ -59,7 +66,10 @@
 //! | `MPMHeader/GIMP type` | `method.shape`: none/uGIMP/GIMP/1 → `UGimp`, Classic/Dirac/0 → `Classic`, B2SPLINE/6, B2GIMP/5; no `<GIMP>` → `Classic` |
 //! | `MPMHeader/MPMMethod` 0, 2, 3 + `SkipPostExtrapolation` | `method.strain_update`: `Usf`, `UsavgPlus`/`UsavgMinus`, `UslPlus`/`UslMinus` |
 //! | `MPMHeader/DefGradTerms` | `method.def_grad_terms` |
-//! | `MPMHeader/Damping`, `PDamping` | `method.damping.grid`, `.particle` |
+//! | `MPMHeader/Damping`, `PDamping` (a number) | `method.damping.grid`, `.particle` |
+//! | `MPMHeader/Damping function`, `PDamping function` (of t; the number is then ignored and may be empty) | `damping.grid_function`, `.particle_function` ([`TimeFunction`](fmpm::model::TimeFunction)); the constant is 0 |
+//! | `MPMHeader/FeedbackDamping target max` (gain as text), `PFeedbackDamping` | `damping.grid_feedback`, `.particle_feedback` ([`FeedbackDamping`](fmpm::model::FeedbackDamping) `gain`, `target` (none = 0), `max_alpha` (> 0; none = uncapped)) |
+//! | `Material/PDamping` (a constant; no `function`) | `damping.material_particle` `(material index, α)`, the index counting `<Material>`s from 0 |
 //! | `MPMHeader/LeaveLimit` | [`Model::leave_limit`](fmpm::Model::leave_limit) `Count` |
 //! | `Mesh/Grid xmin..zmax thickness units` | [`Model::grid`](fmpm::Model::grid) axes (reversed limits swapped) and `thickness` (default 1; ignored in 3D) |
 //! | `Grid/Horiz`, `Vert`, `Depth` `nx/ny/nz` or `cellsize`, `symmin`, `symmax` | `AxisSpec::cells` `Count`/`Size`, `symmetry_min`, `symmetry_max` |
@@ -77,11 +87,13 @@
 //! | `DisBC dir style vel/disp time/ftime function id` | [`VelocityBc`](fmpm::model::VelocityBc) with [`BcStyle`](fmpm::model::BcStyle) 1, 2, 3, 4, 6 |
 //! | `ParticleBCs/LdRect`, `BCBox`, `BCLine` with `LoadBC dir style load time function`, `net`, `perParticle` | [`ParticleLoad`](fmpm::model::ParticleLoad) (`net` applies to the loads after it) |
 //! | `Gravity/BodyXForce`, `BodyYForce`, `BodyZForce` | [`Model::gravity`](fmpm::Model::gravity) |
+//! | `CustomTasks/Schedule name='PeriodicXPIC'` with `Parameter name=` `FMPMOrder` or `XPICOrder` (exactly one ≥ 1), `periodicSteps`, `periodicCFL`, `periodicTime`, `verbose` | [`Model::custom_tasks`](fmpm::Model::custom_tasks) [`CustomTask::PeriodicXpic`](fmpm::model::CustomTask::PeriodicXpic): `update` `Fmpm`/`Xpic { order }`; `schedule` `Steps(n)` if periodicSteps > 0, else `Cfl` if periodicCFL > 0, else `Time` if periodicTime > 0, else an error; `verbose` ≠ 0. Integers are read as C's `%d` ("2.7" → 2, with a warning) |
+//! | PeriodicXPIC `DynamicConverge`, `periodicSteps/Time/CFL` + `Conduction` or `Diffusion#` | validated as numbers, not stored; a warning (transport FMPM takes effect once fmpm has transport) |
 //!
 //! Rejected as "not supported yet" (among others): axisymmetric analyses, CPDI and Finite GIMP,
-//! feedback and function damping, the removed `PIC` damping attribute and `<XPIC>` (schedule the
-//! PeriodicXPIC custom task instead), every custom task (PeriodicXPIC included, for now),
-//! skewed and silent BCs, temperature/concentration BCs and fluxes, traction BCs, heat
+//! the removed `PIC` damping attribute and `<XPIC>` (schedule the PeriodicXPIC custom task
+//! instead), every custom task other than PeriodicXPIC, a second PeriodicXPIC task, skewed and
+//! silent BCs, temperature/concentration BCs and fluxes, traction BCs, heat
 //! conduction (`<Thermal>`), diffusion, cracks, multimaterial mode, tartan and explicit meshes,
 //! material types other than 1 and 8, rotated and image bodies.
 
@@ -91,12 +103,14 @@
 mod bcs;
 mod bodies;
 mod coords;
+mod damping;
 mod error;
 mod header;
 mod materials;
 mod mesh;
 mod reader;
 mod shapes;
+mod tasks;
 mod units;
 mod xml;
 

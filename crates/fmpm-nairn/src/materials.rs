@@ -1,6 +1,7 @@
 //! `<Material Type=.. Name=..>`: Type 1 (isotropic linear elastic) and Type 8 (Mooney–Rivlin)
 //! (spec `nairnmpm-behaviour.md` §6).
 
+use crate::damping::read_material_damping;
 use crate::xml::{name, Ctx, Result};
 use fmpm::model::{LinearElastic, MaterialSpec, MooneyRivlin, UJOption};
 use roxmltree::Node;
@@ -9,8 +10,14 @@ use roxmltree::Node;
 /// elsewhere); they are accepted with a warning so mechanical inputs that carry them still read.
 const TRANSPORT_PROPERTIES: [&str; 6] = ["kCond", "Cp", "Cv", "D", "csat", "beta"];
 
-/// Reads one material.
-pub(crate) fn read_material(ctx: &mut Ctx, node: Node) -> Result<MaterialSpec> {
+/// Reads one material, with its `<PDamping>` constant (1/time) when it has one.
+pub(crate) fn read_material(ctx: &mut Ctx, node: Node) -> Result<(MaterialSpec, Option<f64>)> {
+    let mut damping: Option<f64> = None;
+    let spec = read_spec(ctx, node, &mut damping)?;
+    Ok((spec, damping))
+}
+
+fn read_spec(ctx: &mut Ctx, node: Node, damping: &mut Option<f64>) -> Result<MaterialSpec> {
     ctx.check_attributes(node, &["Type", "Name"])?;
     let ty = ctx.attr_int(node, "Type")?.ok_or_else(|| {
         ctx.error(
@@ -63,8 +70,17 @@ pub(crate) fn read_material(ctx: &mut Ctx, node: Node) -> Result<MaterialSpec> {
             );
             continue;
         }
+        if el == "PDamping" {
+            // Replaces the whole α_p of this material's particles, feedback part included.
+            let v = read_material_damping(ctx, c, &mat_name)?;
+            if damping.is_some() {
+                ctx.warn(c, None, "given more than once; the last one is used");
+            }
+            *damping = Some(v);
+            continue;
+        }
         if !allowed.contains(&el) {
-            return Err(if matches!(el, "PDamping" | "matDamping" | "Friction") {
+            return Err(if matches!(el, "matDamping" | "Friction") {
                 ctx.unsupported(c, None, format!("material property <{el}> ({mat_name})"))
             } else {
                 ctx.error(

@@ -2,12 +2,13 @@
 //! the units and the grid), then the other sections in file order, and finally resolves the
 //! references that may point forward (material names: `<Material>`s follow `<MaterialPoints>`).
 
-use crate::bcs::{read_custom_tasks, read_gravity, read_grid_bcs, read_particle_bcs};
+use crate::bcs::{read_gravity, read_grid_bcs, read_particle_bcs};
 use crate::bodies::read_material_points;
 use crate::error::ReadError;
 use crate::header::{read_header, read_mpm_header};
 use crate::materials::read_material;
 use crate::mesh::read_mesh;
+use crate::tasks::read_custom_tasks;
 use crate::units::Units;
 use crate::xml::{name, Ctx, Result};
 use crate::NairnInput;
@@ -131,7 +132,7 @@ fn read_document<'a, 'i>(ctx: &mut Ctx<'a, 'i>) -> Result<Model> {
             "Header" | "Mesh" | "MPMHeader" => {}
             "MaterialPoints" => read_material_points(ctx, c, &grid, &mut model, &mut pending)?,
             "Material" => {
-                let m = read_material(ctx, c)?;
+                let (m, damping) = read_material(ctx, c)?;
                 if let Some((_, first)) = materials.iter().find(|(o, _)| o.name() == m.name()) {
                     let line = ctx.doc.text_pos_at(first.range().start).row;
                     return Err(ctx.error(
@@ -143,12 +144,20 @@ fn read_document<'a, 'i>(ctx: &mut Ctx<'a, 'i>) -> Result<Model> {
                         ),
                     ));
                 }
+                if let Some(alpha) = damping {
+                    // The material's 0-based index: its place among the <Material>s.
+                    model
+                        .method
+                        .damping
+                        .material_particle
+                        .push((materials.len(), alpha));
+                }
                 materials.push((m, c));
             }
             "GridBCs" => read_grid_bcs(ctx, c, &grid, &mut model)?,
             "ParticleBCs" => read_particle_bcs(ctx, c, &grid, &mut model)?,
             "Gravity" => read_gravity(ctx, c, dims, &mut model)?,
-            "CustomTasks" => read_custom_tasks(ctx, c)?,
+            "CustomTasks" => read_custom_tasks(ctx, c, &mut model)?,
             "CrackList" | "Cracks" => return Err(ctx.unsupported(c, None, "cracks")),
             "Thermal" => return Err(ctx.unsupported(c, None, "heat conduction (<Thermal>)")),
             _ => return Err(ctx.unknown_element(c, &TOP_LEVEL)),

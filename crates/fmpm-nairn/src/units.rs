@@ -2,10 +2,11 @@
 //!
 //! NairnMPM's default "Legacy" units are converted here to the engine's consistent mm-g-s system:
 //! density g/cm³ → g/mm³ (×1e-3), moduli MPa → Pa (×1e6), BC and load start times ms → s
-//! (×1e-3), per-ms rates and frequencies → per s (×1e3), loads N → µN (×1e6). With
-//! `<ConsistentUnits>` every one of these factors is 1. Two things convert in both systems, as
-//! in NairnMPM: `units` attributes on time elements (to seconds) and on length elements (to mm),
-//! and the thermal expansion coefficient, which is always read in ppm/K.
+//! (×1e-3), per-ms rates and frequencies → per s (×1e3), loads N → µN (×1e6), the feedback
+//! damping target energy µJ → nJ (×1e3). With `<ConsistentUnits>` every one of these factors
+//! is 1. Two things convert in both systems, as in NairnMPM: `units` attributes on time elements
+//! (to seconds) and on length elements (to mm), and the thermal expansion coefficient, which is
+//! always read in ppm/K.
 
 /// A consistent unit system chosen by `<ConsistentUnits length= mass= time=>`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -58,6 +59,11 @@ impl Units {
     /// Loads: N → µN.
     pub fn force(&self) -> f64 {
         self.legacy(1e6)
+    }
+
+    /// "Alternative" energies (the feedback damping target): µJ → nJ.
+    pub fn alt_energy(&self) -> f64 {
+        self.legacy(1e3)
     }
 
     /// The thermal expansion coefficient: ppm/K → 1/K in every unit system.
@@ -180,6 +186,7 @@ mod tests {
         assert_eq!(legacy.bc_time(), 1e-3);
         assert_eq!(legacy.per_bc_time(), 1e3);
         assert_eq!(legacy.force(), 1e6);
+        assert_eq!(legacy.alt_energy(), 1e3);
         let cu = Units {
             consistent: Some(consistent_system(Some("mm"), Some("g"), Some("s")).unwrap()),
         };
@@ -189,6 +196,7 @@ mod tests {
             cu.bc_time(),
             cu.per_bc_time(),
             cu.force(),
+            cu.alt_energy(),
         ] {
             assert_eq!(f, 1.0);
         }

@@ -168,21 +168,7 @@ fn grid_body_force_functions_are_not_supported_yet() {
 }
 
 #[test]
-fn custom_tasks_are_not_supported_yet() {
-    let xml = Xml::default().extra(
-        r#"<CustomTasks>
-    <Schedule name='PeriodicXPIC'>
-      <Parameter name='FMPMOrder'>2</Parameter>
-    </Schedule>
-  </CustomTasks>"#,
-    );
-    expect_error(
-        &xml,
-        "<Schedule",
-        "Schedule",
-        Some("name"),
-        &["not supported yet: PeriodicXPIC custom task"],
-    );
+fn custom_tasks_other_than_periodic_xpic_are_not_supported_yet() {
     let xml =
         Xml::default().extra("<CustomTasks>\n    <Schedule name='VTKArchive'/>\n  </CustomTasks>");
     expect_error(

@@ -608,26 +608,6 @@ fn xpic_command_was_removed() {
 }
 
 #[test]
-fn damping_functions_and_feedback_are_not_supported_yet() {
-    let xml = Xml::default().mpm(r#"<PDamping function="10*t">0</PDamping>"#);
-    expect_error(
-        &xml,
-        "<PDamping",
-        "PDamping",
-        Some("function"),
-        &["not supported yet: damping as a function of time"],
-    );
-    let xml = Xml::default().mpm(r#"<FeedbackDamping target="0">2</FeedbackDamping>"#);
-    expect_error(
-        &xml,
-        "<FeedbackDamping",
-        "FeedbackDamping",
-        None,
-        &["not supported yet: feedback damping"],
-    );
-}
-
-#[test]
 fn unknown_global_archive_type() {
     let xml = Xml::default().mpm(r#"<GlobalArchive type="Potential Energy"/>"#);
     expect_error(

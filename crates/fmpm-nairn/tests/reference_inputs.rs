@@ -324,11 +324,12 @@ fn supported_cases_give_nairnmpm_particle_counts_and_time_steps() {
     if reference_dir().is_none() {
         return;
     }
-    for case in TWO_DISKS
-        .iter()
-        .copied()
-        .chain(["bar-plane-stress", "spheres-3d"])
-    {
+    for case in TWO_DISKS.iter().copied().chain([
+        "two-disks-fmpm2",
+        "two-disks-xpic2",
+        "bar-plane-stress",
+        "spheres-3d",
+    ]) {
         let m = read(case).unwrap();
         check_against_engine(case, &m);
     }
@@ -349,16 +350,4 @@ fn transport_cases_are_rejected_as_not_supported_yet() {
         e.contains("<Diffusion>: not supported yet: diffusion"),
         "{e}"
     );
-}
-
-#[test]
-fn periodic_xpic_cases_are_rejected_as_not_supported_yet() {
-    for case in ["two-disks-fmpm2", "two-disks-xpic2"] {
-        let Some(e) = read_err(case) else { return };
-        assert!(e.contains(&format!("{case}/input.xml:72:")), "{e}");
-        assert!(
-            e.contains("<Schedule> attribute 'name': not supported yet: PeriodicXPIC custom task"),
-            "{e}"
-        );
-    }
 }

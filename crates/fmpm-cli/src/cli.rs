@@ -29,6 +29,33 @@ pub enum Command {
     /// Builds the simulation (grid, particles, time step) and prints a summary. Exit status: 0
     /// when the input is valid, 2 when it is not.
     Check(CheckArgs),
+    /// Time an input file's steps without writing archives.
+    ///
+    /// Runs the input (or its first --steps steps) once per --method and reports
+    /// particle-updates per second, the time of each stage of the step, the memory held per
+    /// particle and the process's peak memory. With several methods it also reports the cost of
+    /// each FMPM/XPIC step relative to FLIP.
+    Bench(BenchArgs),
+}
+
+/// `fmpm bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The NairnMPM XML input file.
+    pub input: PathBuf,
+    /// Steps to time [default: the whole run].
+    #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub steps: Option<u64>,
+    /// Number of worker threads [default: all cores].
+    #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub threads: Option<u32>,
+    /// Particle-update method on every step, replacing the input's custom tasks: "input" (as
+    /// the file says), "flip", "fmpm:K" or "xpic:K"; repeat to compare methods.
+    #[arg(short, long, value_name = "METHOD", default_value = "input")]
+    pub method: Vec<String>,
+    /// Runs per method; the fastest counts (the first run also warms caches up).
+    #[arg(short, long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
 }
 
 /// `fmpm run`.

@@ -3,6 +3,7 @@
 //! `main` prints `Error:` and the cause chain and exits 2 for bad input (a read error or a
 //! `ModelError`) and 1 for a failed run (a `RunError`, or outputs that cannot be written).
 
+mod bench;
 mod cli;
 mod progress;
 
@@ -22,7 +23,7 @@ use crate::cli::{CheckArgs, Cli, Command, RunArgs};
 use crate::progress::Reporter;
 
 /// Why the tool stopped, with its exit status.
-enum Failure {
+pub(crate) enum Failure {
     /// The input could not be read or validated (exit 2).
     Input(anyhow::Error),
     /// The run or its outputs failed (exit 1).
@@ -49,6 +50,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run(&args),
         Command::Check(args) => check(&args),
+        Command::Bench(args) => bench::bench(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -61,7 +63,7 @@ fn main() -> ExitCode {
 
 /// Reads the input, prints its warnings and builds the simulation; every error here is bad
 /// input.
-fn load(input: &Path) -> Result<(Model, AnySimulation), Failure> {
+pub(crate) fn load(input: &Path) -> Result<(Model, AnySimulation), Failure> {
     let shown = input.display().to_string();
     let parsed = fmpm_nairn::read_file(input).map_err(|e| {
         // Name the file unless the reader's message already does.

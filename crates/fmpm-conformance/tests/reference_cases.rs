@@ -61,13 +61,16 @@ reference_case! {
     two_disks_usl_minus => "two-disks-usl-minus",
     spheres_3d => "spheres-3d",
     bar_plane_stress => "bar-plane-stress",
+    two_disks_fmpm2 => "two-disks-fmpm2",
+    two_disks_xpic2 => "two-disks-xpic2",
+    two_disks_damping => "two-disks-damping",
 }
 
 /// Every other folder: a held-out case runs and must pass without new code, or is reported as
 /// using a feature that is not supported yet.
 #[test]
 fn every_other_reference_folder() {
-    const NAMED: [&str; 7] = [
+    const NAMED: [&str; 10] = [
         "two-disks",
         "two-disks-classic",
         "two-disks-b2gimp",
@@ -75,6 +78,9 @@ fn every_other_reference_folder() {
         "two-disks-usl-minus",
         "spheres-3d",
         "bar-plane-stress",
+        "two-disks-fmpm2",
+        "two-disks-xpic2",
+        "two-disks-damping",
     ];
     let Some(root) = reference_dir() else {
         println!("NairnMPM reference cases not found: nothing checked");

@@ -133,6 +133,7 @@ pub fn generate_particles<D: Dim>(
             }
         }
     }
+    particles.shrink_to_fit();
     Ok(particles)
 }
 

@@ -145,6 +145,27 @@ impl<D: Dim> ParticleSet<D> {
         self.external_force.push(D::Vector::default());
     }
 
+    /// Releases the capacity that growing the arrays left over.
+    pub fn shrink_to_fit(&mut self) {
+        self.position.shrink_to_fit();
+        self.initial_position.shrink_to_fit();
+        self.velocity.shrink_to_fit();
+        self.mass.shrink_to_fit();
+        self.half_size.shrink_to_fit();
+        self.thickness.shrink_to_fit();
+        self.material.shrink_to_fit();
+        self.angle0.shrink_to_fit();
+        self.cell.shrink_to_fit();
+        self.stress.shrink_to_fit();
+        self.pressure.shrink_to_fit();
+        self.def_grad.shrink_to_fit();
+        self.left_cauchy_green.shrink_to_fit();
+        self.jacobian.shrink_to_fit();
+        self.work_energy.shrink_to_fit();
+        self.temperature.shrink_to_fit();
+        self.external_force.shrink_to_fit();
+    }
+
     /// Current volume V_p = J m_p / ρ0.
     #[inline]
     pub fn volume(&self, p: usize, rho0: f64) -> f64 {

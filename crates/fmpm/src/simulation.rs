@@ -167,6 +167,24 @@ pub struct Simulation<D: Dim> {
     pub description: String,
 }
 
+/// Heap bytes held by a simulation, by part.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MemoryUse {
+    /// Particle arrays (and per-particle scratch).
+    pub particles: usize,
+    /// Shape-function buffers.
+    pub shapes: usize,
+    /// Nodal fields and nodal scratch.
+    pub grid: usize,
+}
+
+impl MemoryUse {
+    /// Total bytes.
+    pub fn total(&self) -> usize {
+        self.particles + self.shapes + self.grid
+    }
+}
+
 /// A simulation of either dimension.
 #[derive(Debug, Clone)]
 pub enum AnySimulation {
@@ -384,6 +402,49 @@ impl<D: Dim> Simulation<D> {
     #[inline]
     pub fn material_of(&self, p: usize) -> &Material {
         &self.materials[self.particles.material[p] as usize]
+    }
+
+    /// Bytes held by particles, grid fields, scratch and shape buffers (heap capacity).
+    pub fn memory_bytes(&self) -> MemoryUse {
+        fn bytes<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let p = &self.particles;
+        let particles = bytes(&p.position)
+            + bytes(&p.initial_position)
+            + bytes(&p.velocity)
+            + bytes(&p.mass)
+            + bytes(&p.half_size)
+            + bytes(&p.thickness)
+            + bytes(&p.material)
+            + bytes(&p.angle0)
+            + bytes(&p.cell)
+            + bytes(&p.stress)
+            + bytes(&p.pressure)
+            + bytes(&p.def_grad)
+            + bytes(&p.left_cauchy_green)
+            + bytes(&p.jacobian)
+            + bytes(&p.work_energy)
+            + bytes(&p.temperature)
+            + bytes(&p.external_force)
+            + bytes(&self.scratch.particle_w);
+        let s = &self.shapes;
+        let shapes = bytes(&s.count) + bytes(&s.node) + bytes(&s.s) + bytes(&s.g);
+        let n = &self.nodes;
+        let grid = bytes(&n.mass)
+            + bytes(&n.momentum)
+            + bytes(&n.momentum_copy)
+            + bytes(&n.force)
+            + bytes(&n.active)
+            + bytes(&self.scratch.velocity)
+            + bytes(&self.scratch.acceleration)
+            + bytes(&self.scratch.increment)
+            + bytes(&self.scratch.correction);
+        MemoryUse {
+            particles,
+            shapes,
+            grid,
+        }
     }
 
     /// Particle-updates per second over the stage timers.

@@ -1,0 +1,154 @@
+//! `fmpm bench`: time the steps of an input without archives.
+
+use std::time::Instant;
+
+use anyhow::{anyhow, bail};
+use fmpm::model::{CustomTask, ParticleUpdate, PeriodicXpic, XpicSchedule};
+use fmpm::{AnySimulation, Dim, Simulation};
+use fmpm_output::stage_table;
+
+use crate::cli::BenchArgs;
+use crate::Failure;
+
+/// One benchmark result.
+struct Timing {
+    method: String,
+    seconds_per_step: f64,
+}
+
+/// Runs the benchmark.
+pub fn bench(args: &BenchArgs) -> Result<(), Failure> {
+    let (model, _) = crate::load(&args.input)?;
+    let threads = args.threads.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |n| n as usize,
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Failure::Run(anyhow!(e)))?;
+    let mut timings = Vec::new();
+    for method in &args.method {
+        let mut m = model.clone();
+        if method != "input" {
+            m.custom_tasks = every_step(method).map_err(Failure::Input)?;
+        }
+        println!(
+            "\n== {} with {method}, {threads} thread(s), fastest of {} runs",
+            args.input.display(),
+            args.repeat
+        );
+        let mut best: Option<(f64, String)> = None;
+        for _ in 0..args.repeat {
+            let sim = AnySimulation::new(&m).map_err(|e| Failure::Input(anyhow!(e)))?;
+            let run = match sim {
+                AnySimulation::D2(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
+                AnySimulation::D3(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
+            }
+            .map_err(Failure::Run)?;
+            if best.as_ref().is_none_or(|b| run.0 < b.0) {
+                best = Some(run);
+            }
+        }
+        let (t, report) = best.expect("at least one run");
+        print!("{report}");
+        timings.push(Timing {
+            method: method.clone(),
+            seconds_per_step: t,
+        });
+    }
+    if let Some(flip) = timings.iter().find(|t| t.method == "flip") {
+        println!("\ncost per step relative to FLIP:");
+        for t in &timings {
+            let ratio = t.seconds_per_step / flip.seconds_per_step;
+            let order = t
+                .method
+                .split(':')
+                .nth(1)
+                .and_then(|k| k.parse::<f64>().ok());
+            match order {
+                Some(k) if k > 1.0 => println!(
+                    "  {:<10} {:6.3}x  ({:+.1}% of a FLIP step per order above 1)",
+                    t.method,
+                    ratio,
+                    100.0 * (ratio - 1.0) / (k - 1.0)
+                ),
+                _ => println!("  {:<10} {:6.3}x", t.method, ratio),
+            }
+        }
+    }
+    println!("peak resident memory of the process: {}", peak_memory());
+    Ok(())
+}
+
+/// A PeriodicXPIC task running `method` ("flip", "fmpm:K", "xpic:K") on every step.
+fn every_step(method: &str) -> anyhow::Result<Vec<CustomTask>> {
+    let update = match method.split_once(':') {
+        None if method == "flip" => return Ok(Vec::new()),
+        Some((kind, k)) => {
+            let order: usize = k.parse().map_err(|_| {
+                anyhow!("--method {method}: the order after ':' must be a whole number")
+            })?;
+            if order == 0 {
+                bail!("--method {method}: the order must be at least 1");
+            }
+            match kind {
+                "fmpm" => ParticleUpdate::Fmpm { order },
+                "xpic" => ParticleUpdate::Xpic { order },
+                _ => bail!("--method {method}: expected input, flip, fmpm:K or xpic:K"),
+            }
+        }
+        None => bail!("--method {method}: expected input, flip, fmpm:K or xpic:K"),
+    };
+    Ok(vec![CustomTask::PeriodicXpic(PeriodicXpic {
+        update,
+        schedule: XpicSchedule::Steps(1),
+        verbose: false,
+    })])
+}
+
+/// Steps the simulation; returns seconds per step and the timing report.
+fn time_steps<D: Dim>(
+    sim: &mut Simulation<D>,
+    steps: Option<u64>,
+) -> anyhow::Result<(f64, String)> {
+    let limit = steps.unwrap_or(u64::MAX);
+    let start = Instant::now();
+    while sim.clock.time <= sim.clock.max_time && sim.clock.step < limit {
+        fmpm::step::step(sim)?;
+        sim.clock.time += sim.clock.dt;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let n = sim.particles.len();
+    let mem = sim.memory_bytes();
+    let per_step = wall / sim.clock.step.max(1) as f64;
+    let mut report = stage_table(&sim.timers);
+    report += &format!(
+        "{} particles, {} steps in {wall:.3} s: {:.3e} particle-updates/s, {:.1} µs per step\n",
+        n,
+        sim.clock.step,
+        n as f64 * sim.clock.step as f64 / wall,
+        per_step * 1e6
+    );
+    report += &format!(
+        "memory: {:.0} bytes per particle ({:.0} particle arrays + {:.0} shape buffers + {:.0} grid), {:.1} MiB in all\n",
+        mem.total() as f64 / n as f64,
+        mem.particles as f64 / n as f64,
+        mem.shapes as f64 / n as f64,
+        mem.grid as f64 / n as f64,
+        mem.total() as f64 / (1024.0 * 1024.0)
+    );
+    Ok((per_step, report))
+}
+
+/// VmHWM from /proc/self/status, where the system has it.
+fn peak_memory() -> String {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .map(|l| l[6..].trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
+}

@@ -113,10 +113,8 @@ pub struct NodalScratch<D: Dim> {
     pub acceleration: Vec<D::Vector>,
     /// FMPM/XPIC increment Δv(ℓ) (empty when no order above 1 is scheduled).
     pub increment: Vec<D::Vector>,
-    /// FMPM/XPIC correction Σ_p M_p S_pi w_p.
+    /// FMPM/XPIC correction Σ_p M_p S_pi Σ_j S_pj Δv_j.
     pub correction: Vec<D::Vector>,
-    /// Per particle: w_p = Σ_j S_pj Δv_j.
-    pub particle_w: Vec<D::Vector>,
 }
 
 /// A ready-to-run simulation.
@@ -310,7 +308,6 @@ impl<D: Dim> Simulation<D> {
             acceleration: vec![D::Vector::default(); grid.node_count()],
             increment: vec![D::Vector::default(); loop_len(grid.node_count())],
             correction: vec![D::Vector::default(); loop_len(grid.node_count())],
-            particle_w: vec![D::Vector::default(); loop_len(n)],
         };
         let mut sim = Simulation {
             shapes: ShapeBuffers::new(method.shape, n),
@@ -426,8 +423,7 @@ impl<D: Dim> Simulation<D> {
             + bytes(&p.jacobian)
             + bytes(&p.work_energy)
             + bytes(&p.temperature)
-            + bytes(&p.external_force)
-            + bytes(&self.scratch.particle_w);
+            + bytes(&p.external_force);
         let s = &self.shapes;
         let shapes = bytes(&s.count) + bytes(&s.node) + bytes(&s.s) + bytes(&s.g);
         let n = &self.nodes;

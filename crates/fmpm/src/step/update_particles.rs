@@ -55,7 +55,6 @@ pub fn update_particles<D: Dim>(
             bcs,
             &mut scratch.increment,
             &mut scratch.velocity,
-            &mut scratch.particle_w,
             &mut scratch.correction,
             Some(dt),
         );

@@ -68,7 +68,6 @@ pub(super) fn strain_pass_velocity<D: Dim>(
                 bcs,
                 &mut scratch.increment,
                 &mut scratch.velocity,
-                &mut scratch.particle_w,
                 &mut scratch.correction,
                 None,
             );

@@ -12,10 +12,9 @@ use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
 use crate::grid::NodalFields;
 use crate::shape::ShapeBuffers;
-use rayon::prelude::*;
 
 /// Runs orders 2..=`order` of the loop. On entry `increment` holds Δv(1) and `total` the
-/// running sum; on exit `total` holds the result. `particle_w` and `correction` are scratch.
+/// running sum; on exit `total` holds the result. `correction` is scratch.
 /// `reaction_dt` is `Some(Δt)` in the particle pass, where zeroed momentum counts as reaction.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn full_mass_loop<D: Dim>(
@@ -26,32 +25,21 @@ pub(crate) fn full_mass_loop<D: Dim>(
     bcs: &mut GridBcs,
     increment: &mut [D::Vector],
     total: &mut [D::Vector],
-    particle_w: &mut [D::Vector],
     correction: &mut [D::Vector],
     reaction_dt: Option<f64>,
 ) {
     for _ in 2..=order {
-        // w_p = Σ_j S_pj Δv_j
-        let inc: &[D::Vector] = increment;
-        particle_w
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(512)
-            .for_each(|(p, w)| {
-                let (node, s, _) = shapes.of(p);
-                let mut sum = D::Vector::default();
-                for (&j, &s_pj) in node.iter().zip(s) {
-                    axpy::<D>(&mut sum, s_pj, &inc[j as usize]);
-                }
-                *w = sum;
-            });
-        // q_i = Σ_p M_p S_pi w_p (divided by m_i below); serial for a fixed summation order.
+        // For each particle, w_p = Σ_j S_pj Δv_j, then q_i += M_p S_pi w_p: one pass over the
+        // shape buffers, in particle order (a fixed summation order for any thread count).
         correction.fill(D::Vector::default());
-        for (p, w) in particle_w.iter().enumerate() {
+        for (p, &m_p) in particle_mass.iter().enumerate() {
             let (node, s, _) = shapes.of(p);
-            let m_p = particle_mass[p];
+            let mut w = D::Vector::default();
+            for (&j, &s_pj) in node.iter().zip(s) {
+                axpy::<D>(&mut w, s_pj, &increment[j as usize]);
+            }
             for (&i, &s_pi) in node.iter().zip(s) {
-                axpy::<D>(&mut correction[i as usize], m_p * s_pi, w);
+                axpy::<D>(&mut correction[i as usize], m_p * s_pi, &w);
             }
         }
         for i in 0..increment.len() {
@@ -152,7 +140,6 @@ mod tests {
         let n = sim.grid.node_count();
         let mut v: Vec<[f64; 2]> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
         let mut inc = v.clone();
-        let mut w = vec![[0.0; 2]; sim.particles.len()];
         let mut q = vec![[0.0; 2]; n];
         full_mass_loop(
             k,
@@ -162,7 +149,6 @@ mod tests {
             &mut sim.bcs,
             &mut inc,
             &mut v,
-            &mut w,
             &mut q,
             None,
         );

@@ -123,7 +123,7 @@ fn read_analysis(ctx: &Ctx, c: Node) -> Result<Analysis> {
 }
 
 /// MPMHeader elements that are read into the model.
-const MPM_HEADER_CHILDREN: [&str; 21] = [
+const MPM_HEADER_CHILDREN: [&str; 22] = [
     "MaxTime",
     "TimeStep",
     "TimeFactor",
@@ -139,6 +139,7 @@ const MPM_HEADER_CHILDREN: [&str; 21] = [
     "GIMP",
     "MPMMethod",
     "SkipPostExtrapolation",
+    "TrackParticleSpin",
     "DefGradTerms",
     "Damping",
     "PDamping",
@@ -151,7 +152,7 @@ const MPM_HEADER_CHILDREN: [&str; 21] = [
 fn mpm_header_unsupported(element: &str) -> Option<&'static str> {
     Some(match element {
         "DeleteLimit" => "<DeleteLimit> (deleting particles with non-finite values)",
-        "TrackParticleSpin" | "TrackGradV" => "particle spin / velocity gradient tracking",
+        "TrackGradV" => "<TrackGradV> (use <TrackParticleSpin/> for velocity-gradient tracking)",
         "ExtrapolateRigid" => "<ExtrapolateRigid> (rigid materials)",
         "RestartScaling" => "time-step restarting (<RestartScaling>)",
         "TransTimeFactor" => "<TransTimeFactor> (transport time step)",
@@ -277,6 +278,11 @@ pub(crate) fn read_mpm_header<'a, 'i>(
             "SkipPostExtrapolation" => {
                 ctx.expect_empty(c)?;
                 skip_post = Some(c);
+            }
+            // The "+PS" analyses: particles carry their velocity gradient.
+            "TrackParticleSpin" => {
+                ctx.expect_empty(c)?;
+                model.method.track_velocity_gradient = true;
             }
             "DefGradTerms" => {
                 let k = ctx.text_int(c)?;

@@ -66,6 +66,7 @@
 //! | `MPMHeader/GIMP type` | `method.shape`: none/uGIMP/GIMP/1 → `UGimp`, Classic/Dirac/0 → `Classic`, B2SPLINE/6, B2GIMP/5; no `<GIMP>` → `Classic` |
 //! | `MPMHeader/MPMMethod` 0, 2, 3 + `SkipPostExtrapolation` | `method.strain_update`: `Usf`, `UsavgPlus`/`UsavgMinus`, `UslPlus`/`UslMinus` |
 //! | `MPMHeader/DefGradTerms` | `method.def_grad_terms` |
+//! | `MPMHeader/TrackParticleSpin` (the "+PS" analyses) | `method.track_velocity_gradient` |
 //! | `MPMHeader/Damping`, `PDamping` (a number) | `method.damping.grid`, `.particle` |
 //! | `MPMHeader/Damping function`, `PDamping function` (of t; the number is then ignored and may be empty) | `damping.grid_function`, `.particle_function` ([`TimeFunction`](fmpm::model::TimeFunction)); the constant is 0 |
 //! | `MPMHeader/FeedbackDamping target max` (gain as text), `PFeedbackDamping` | `damping.grid_feedback`, `.particle_feedback` ([`FeedbackDamping`](fmpm::model::FeedbackDamping) `gain`, `target` (none = 0), `max_alpha` (> 0; none = uncapped)) |

@@ -325,3 +325,10 @@ fn the_model_builds_a_simulation() {
     // 8 × 8 cells of the body, 4 particles each.
     assert_eq!(s.particles.len(), 256);
 }
+
+#[test]
+fn track_particle_spin_turns_on_velocity_gradient_tracking() {
+    assert!(!Xml::default().read().model.method.track_velocity_gradient);
+    let m = Xml::default().mpm("<TrackParticleSpin/>").read().model;
+    assert!(m.method.track_velocity_gradient);
+}

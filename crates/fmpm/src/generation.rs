@@ -192,19 +192,9 @@ fn add_body<D: Dim>(
         rho * (8.0 * half[0] * half[1] * half[2])
     };
     let slots_per_cell = model.points_per_cell;
+    let first = particles.len();
     let make = |x: D::Vector, cell: usize| -> NewParticle<D> {
-        let p3 = D::to3(&x);
-        let mut v = D::from3(body.velocity);
-        for (a, f) in body.velocity_functions.iter().enumerate().take(D::N) {
-            if let Some(f) = f {
-                v[a] = f.eval(&FunctionArgs {
-                    x: p3[0],
-                    y: p3[1],
-                    z: p3[2],
-                    ..Default::default()
-                });
-            }
-        }
+        let v = initial_velocity::<D>(body, D::to3(&x));
         NewParticle {
             position: x,
             velocity: v,
@@ -246,6 +236,13 @@ fn add_body<D: Dim>(
             }
         }
     }
+    if model.method.track_velocity_gradient {
+        let step = 1e-4 * grid.min_cell_size();
+        for p in first..particles.len() {
+            let g = initial_velocity_gradient(body, D::to3(&particles.position[p]), step, D::N);
+            particles.velocity_gradient.push(g);
+        }
+    }
     for (k, v) in particles.velocity.iter().enumerate() {
         if v.as_ref().iter().any(|c| !c.is_finite()) {
             return Err(ModelError::invalid(
@@ -258,6 +255,45 @@ fn add_body<D: Dim>(
         }
     }
     Ok(())
+}
+
+/// A body's initial velocity at `x`: the constant, replaced per component by `vel0X`… functions.
+fn initial_velocity<D: Dim>(body: &Body, x: [f64; 3]) -> D::Vector {
+    let mut v = D::from3(body.velocity);
+    for (a, f) in body.velocity_functions.iter().enumerate().take(D::N) {
+        if let Some(f) = f {
+            v[a] = f.eval(&FunctionArgs {
+                x: x[0],
+                y: x[1],
+                z: x[2],
+                ..Default::default()
+            });
+        }
+    }
+    v
+}
+
+/// ∂v_a/∂x_b of the initial velocity field at `x` (row-major 3×3), by central differences of
+/// step `h`; zero for constant components.
+fn initial_velocity_gradient(body: &Body, x: [f64; 3], h: f64, dims: usize) -> [f64; 9] {
+    let mut l = [0.0; 9];
+    for (a, f) in body.velocity_functions.iter().enumerate().take(dims) {
+        let Some(f) = f else { continue };
+        for b in 0..dims {
+            let at = |d: f64| {
+                let mut y = x;
+                y[b] += d;
+                f.eval(&FunctionArgs {
+                    x: y[0],
+                    y: y[1],
+                    z: y[2],
+                    ..Default::default()
+                })
+            };
+            l[3 * a + b] = (at(h) - at(-h)) / (2.0 * h);
+        }
+    }
+    l
 }
 
 fn fill_region<D: Dim>(

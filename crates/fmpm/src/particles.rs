@@ -59,6 +59,9 @@ pub struct ParticleSet<D: Dim> {
     pub temperature: Vec<f64>,
     /// External force F_p from particle loads this step.
     pub external_force: Vec<D::Vector>,
+    /// Velocity gradient L_p = ∂v/∂x (row-major 3×3; in 2D the z row and column are 0), carried
+    /// only when velocity-gradient tracking is on (otherwise empty).
+    pub velocity_gradient: Vec<[f64; 9]>,
 }
 
 /// Identity deformation gradient.
@@ -109,6 +112,7 @@ impl<D: Dim> Default for ParticleSet<D> {
             work_energy: Vec::new(),
             temperature: Vec::new(),
             external_force: Vec::new(),
+            velocity_gradient: Vec::new(),
         }
     }
 }
@@ -164,6 +168,7 @@ impl<D: Dim> ParticleSet<D> {
         self.work_energy.shrink_to_fit();
         self.temperature.shrink_to_fit();
         self.external_force.shrink_to_fit();
+        self.velocity_gradient.shrink_to_fit();
     }
 
     /// Current volume V_p = J m_p / ρ0.

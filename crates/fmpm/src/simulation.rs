@@ -29,6 +29,8 @@ pub struct Method {
     pub strain_update: StrainUpdate,
     /// Terms in the incremental deformation gradient.
     pub def_grad_terms: usize,
+    /// Particles carry velocity gradients and extrapolate affine momenta.
+    pub track_velocity_gradient: bool,
 }
 
 /// Time and step count.
@@ -264,6 +266,8 @@ impl<D: Dim> Simulation<D> {
                 ));
             }
         }
+        // With velocity-gradient tracking each particle starts with the gradient of its body's
+        // initial velocity field.
         let particles = generate_particles(model, &grid)?;
         if particles.is_empty() {
             return Err(ModelError::invalid(
@@ -423,7 +427,8 @@ impl<D: Dim> Simulation<D> {
             + bytes(&p.jacobian)
             + bytes(&p.work_energy)
             + bytes(&p.temperature)
-            + bytes(&p.external_force);
+            + bytes(&p.external_force)
+            + bytes(&p.velocity_gradient);
         let s = &self.shapes;
         let shapes = bytes(&s.count) + bytes(&s.node) + bytes(&s.s) + bytes(&s.g);
         let n = &self.nodes;
@@ -491,6 +496,7 @@ fn resolve_method(model: &Model) -> Result<Method, ModelError> {
         shape: m.shape,
         strain_update: m.strain_update,
         def_grad_terms,
+        track_velocity_gradient: m.track_velocity_gradient,
     })
 }
 

@@ -169,6 +169,10 @@ pub struct MethodOptions {
     pub def_grad_terms: Option<usize>,
     /// Damping.
     pub damping: Damping,
+    /// Particles carry their velocity gradient and extrapolate affine momenta
+    /// (`<TrackParticleSpin/>`, the "+PS" analyses); with FMPM(1) every step and B2SPLINE this is
+    /// APIC.
+    pub track_velocity_gradient: bool,
 }
 
 impl Default for MethodOptions {
@@ -178,6 +182,7 @@ impl Default for MethodOptions {
             strain_update: StrainUpdate::UsavgPlus,
             def_grad_terms: None,
             damping: Damping::default(),
+            track_velocity_gradient: false,
         }
     }
 }

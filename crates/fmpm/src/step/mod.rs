@@ -83,7 +83,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         initialize(pts, grid, nodes, shapes, bcs, loads, m, &c)
     });
     timed(t, "Extrapolate Mass and Momentum", || {
-        extrapolate_mass_and_momentum(pts, shapes, nodes)
+        extrapolate_mass_and_momentum(pts, shapes, grid, nodes)
     });
     timed(t, "Post Extrapolation", || {
         post_extrapolation(nodes, bcs, m)
@@ -102,7 +102,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         update_particles(pts, shapes, nodes, scratch, bcs, damping, *u, &c)
     })?;
     timed(t, "Update Strains Last", || {
-        update_strains_last(pts, shapes, nodes, scratch, mats, bcs, m, *u, &c)
+        update_strains_last(pts, shapes, grid, nodes, scratch, mats, bcs, m, *u, &c)
     })?;
     timed(t, "Run Custom Tasks", || {
         run_custom_tasks(tasks, u, notices, &c)

@@ -63,6 +63,9 @@ pub fn update_particles<D: Dim>(
     damping.prepare_particle_alphas(clock.time);
     let alpha_p = &damping.particle_by_material;
     let (v, a) = (&scratch.velocity, &scratch.acceleration);
+    if !particles.velocity_gradient.is_empty() {
+        track_velocity_gradient(particles, shapes, v);
+    }
     match update {
         ParticleUpdate::Flip => {
             move_particles::<D, Flip>(particles, shapes, v, a, alpha_g, alpha_p, clock)
@@ -74,6 +77,31 @@ pub fn update_particles<D: Dim>(
             move_particles::<D, Xpic>(particles, shapes, v, a, alpha_g, alpha_p, clock)
         }
     }
+}
+
+/// L_p = Σ_i v_i ⊗ G_ip from the grid velocity of the particle update (v⁺, or v⁺(k) on FMPM
+/// steps, v* on XPIC steps). With quadratic B-splines Σ_i v_i ⊗ ∇S_ip equals APIC's B_p D_p⁻¹.
+fn track_velocity_gradient<D: Dim>(
+    particles: &mut ParticleSet<D>,
+    shapes: &ShapeBuffers<D>,
+    v: &[D::Vector],
+) {
+    particles
+        .velocity_gradient
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(p, l)| {
+            let (node, _, g) = shapes.of(p);
+            *l = [0.0; 9];
+            for (&i, g_ip) in node.iter().zip(g) {
+                for a in 0..D::N {
+                    for b in 0..D::N {
+                        l[3 * a + b] += v[i as usize][a] * g_ip[b];
+                    }
+                }
+            }
+        });
 }
 
 /// v⁺_i = p⁺_i/m_i and a_i = f_i/m_i (zero where m_i = 0).

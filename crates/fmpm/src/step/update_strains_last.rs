@@ -11,7 +11,7 @@ use super::update_strains_first::strain_pass_velocity;
 use crate::bcs::GridBcs;
 use crate::dim::Dim;
 use crate::error::RunError;
-use crate::grid::NodalFields;
+use crate::grid::{NodalFields, RegularGrid};
 use crate::materials::Material;
 use crate::model::{ParticleUpdate, StrainUpdate};
 use crate::particles::ParticleSet;
@@ -24,6 +24,7 @@ use crate::simulation::{Clock, Method, NodalScratch};
 pub fn update_strains_last<D: Dim>(
     particles: &mut ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
+    grid: &RegularGrid<D>,
     nodes: &mut NodalFields<D>,
     scratch: &mut NodalScratch<D>,
     materials: &[Material],
@@ -40,7 +41,7 @@ pub fn update_strains_last<D: Dim>(
     };
     let fmpm_loop = matches!(update, ParticleUpdate::Fmpm { order } if order > 1);
     if su.reextrapolates() {
-        reextrapolate_momentum(particles, shapes, nodes);
+        reextrapolate_momentum(particles, shapes, grid, nodes);
         bcs.impose_on_momentum(nodes);
         strain_pass_velocity(particles, shapes, nodes, scratch, bcs, update);
     } else if !fmpm_loop {

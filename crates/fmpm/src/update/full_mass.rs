@@ -131,7 +131,7 @@ mod tests {
             &s.method,
             &c,
         );
-        crate::step::extrapolate_mass_and_momentum(&s.particles, &s.shapes, &mut s.nodes);
+        crate::step::extrapolate_mass_and_momentum(&s.particles, &s.shapes, &s.grid, &mut s.nodes);
         sim
     }
 

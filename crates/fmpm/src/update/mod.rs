@@ -11,6 +11,20 @@
 //! | FMPM(k) | Sv − AΔt, A = α_g Sv + α_p V | X + ½(V + V^{n+1})Δt |
 //! | XPIC(k) | Sv − AΔt | X + (Sv + ½(V^{n+1} − V))Δt |
 //!
+//! ## Velocity-gradient tracking (`<TrackParticleSpin/>`, the "+PS" analyses)
+//!
+//! Particles then carry L_p = Σ_i v_i ⊗ ∇S_ip, formed in the particle update from the same grid
+//! velocity the method moves particles with, and every extrapolation of momentum uses the affine
+//! field v_p + L_p(x_i − x_p). With FMPM(1) on every step and B2SPLINE this is APIC (Jiang et
+//! al., ACM TOG 34(4), 51 (2015)): for quadratic B-splines Σ_i v_i ⊗ ∇S_ip equals APIC's
+//! B_p D_p⁻¹. With FMPM(k>1) the gradient is taken from v⁺(k), the approximate consistent-mass
+//! velocity, so the two corrections combine: the affine term carries the linear part of the
+//! velocity field through the transfer exactly, and the k-term inverse recovers the part of the
+//! rest that lumping loses, converging to the consistent-mass velocity as k grows. With FLIP the
+//! velocity update stays FLIP and only the extrapolation changes (as in Wallstedt & Guilkey,
+//! CMES 19, 223–232 (2007)). Tracked gradients start as the gradient of each body's initial
+//! velocity field.
+//!
 //! Nairn, "Improved implementation of approximate full mass matrix inverse methods into material
 //! point method simulations", arXiv 2604.07307 (2026); Nairn & Hammerquist, CMAME 377, 113667
 //! (2021); Hammerquist & Nairn, "A new method for material point method particle updates that

@@ -87,27 +87,52 @@ impl IsotropicElastic {
     /// One incremental update.
     #[inline]
     pub fn update(&self, du: &[[f64; 3]; 3], st: &mut PointState) {
-        let mut df = flatten(du);
-        df[0] += 1.0;
-        df[4] += 1.0;
-        df[8] += 1.0;
-        st.def_grad = mat_mul(&df, &st.def_grad);
-        let old = st.stress;
+        self.update_fields(du, &mut st.stress, &mut st.def_grad, &mut st.work);
+    }
+
+    /// One incremental update of the only fields this material uses: stress, F and work.
+    #[inline(always)]
+    pub fn update_fields(
+        &self,
+        du: &[[f64; 3]; 3],
+        stress: &mut [f64; 6],
+        f: &mut [f64; 9],
+        work: &mut f64,
+    ) {
+        let old = *stress;
         if self.analysis.is_3d() {
-            self.update_3d(du, st, &old);
+            let mut df = flatten(du);
+            df[0] += 1.0;
+            df[4] += 1.0;
+            df[8] += 1.0;
+            *f = mat_mul(&df, f);
+            self.update_3d(du, stress, work, &old);
         } else {
-            self.update_2d(du, st, &old);
+            // F ← (I + Δu)F on the in-plane block; Δu has no out-of-plane terms in 2D.
+            let (a, b, c, d) = (1.0 + du[0][0], du[0][1], du[1][0], 1.0 + du[1][1]);
+            let (f0, f1, f3, f4) = (f[0], f[1], f[3], f[4]);
+            f[0] = a * f0 + b * f3;
+            f[1] = a * f1 + b * f4;
+            f[3] = c * f0 + d * f3;
+            f[4] = c * f1 + d * f4;
+            self.update_2d(du, stress, &mut f[8], work, &old);
         }
     }
 
-    fn update_2d(&self, du: &[[f64; 3]; 3], st: &mut PointState, old: &[f64; 6]) {
+    fn update_2d(
+        &self,
+        du: &[[f64; 3]; 3],
+        s: &mut [f64; 6],
+        fzz: &mut f64,
+        work: &mut f64,
+        old: &[f64; 6],
+    ) {
         let (dexx, deyy) = (du[0][0], du[1][1]);
         let dgxy = du[0][1] + du[1][0];
         let dw = du[1][0] - du[0][1];
         let dsxx = self.c11 * dexx + self.c12 * deyy;
         let dsyy = self.c12 * dexx + self.c11 * deyy;
         let dtau = self.c66 * dgxy;
-        let s = &mut st.stress;
         s[XX] = old[XX] + dsxx - dw * old[XY];
         s[YY] = old[YY] + dsyy + dw * old[XY];
         s[XY] = old[XY] + dtau + 0.5 * dw * (old[XX] - old[YY]);
@@ -115,14 +140,14 @@ impl IsotropicElastic {
             Analysis::PlaneStrain => s[ZZ] = old[ZZ] + self.lambda * (dexx + deyy),
             _ => {
                 let dezz = -self.nu / (1.0 - self.nu) * (dexx + deyy);
-                st.def_grad[8] *= 1.0 + dezz;
+                *fzz *= 1.0 + dezz;
             }
         }
-        st.work +=
+        *work +=
             0.5 * ((old[XX] + s[XX]) * dexx + (old[YY] + s[YY]) * deyy + (old[XY] + s[XY]) * dgxy);
     }
 
-    fn update_3d(&self, du: &[[f64; 3]; 3], st: &mut PointState, o: &[f64; 6]) {
+    fn update_3d(&self, du: &[[f64; 3]; 3], s: &mut [f64; 6], work: &mut f64, o: &[f64; 6]) {
         let de = [
             du[0][0],
             du[1][1],
@@ -147,14 +172,13 @@ impl IsotropicElastic {
             0.5 * (-wxy * o[YZ] + wxz * (o[XX] - o[ZZ]) + wyz * o[XY]),
             0.5 * (wxy * (o[XX] - o[YY]) - wxz * o[YZ] - wyz * o[XZ]),
         ];
-        let s = &mut st.stress;
         for k in 0..3 {
             s[k] = o[k] + lam * tr + two_g * de[k] + r[k];
         }
         for k in 3..6 {
             s[k] = o[k] + self.c66 * de[k] + r[k];
         }
-        st.work += 0.5 * (0..6).map(|k| (o[k] + s[k]) * de[k]).sum::<f64>();
+        *work += 0.5 * (0..6).map(|k| (o[k] + s[k]) * de[k]).sum::<f64>();
     }
 }
 

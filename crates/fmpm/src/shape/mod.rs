@@ -17,6 +17,7 @@ mod ugimp;
 use crate::dim::Dim;
 use crate::grid::RegularGrid;
 use crate::model::ShapeFunction;
+use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
 /// Natural coordinates of the four candidate nodes along one axis, relative to the cell, and
@@ -58,7 +59,7 @@ impl ShapeFunction {
 
     /// 1D weights at natural coordinate `xi` ∈ [−1, 1] for a particle of natural half-width
     /// `ell` (= 1/n for n points per cell side).
-    #[inline]
+    #[inline(always)]
     pub fn axis_weights(self, xi: f64, ell: f64) -> AxisWeights {
         let mut w = AxisWeights::default();
         match self {
@@ -127,14 +128,13 @@ impl<D: Dim> ShapeBuffers<D> {
         )
     }
 
-    /// Fills the buffers for every particle from its position, cell and half-size.
+    /// Fills the buffers for every particle from its start-of-step position, cell, half-size
+    /// and deformation gradient (the domain CPDI families need).
     pub fn compute(
         &mut self,
         shape: ShapeFunction,
         grid: &RegularGrid<D>,
-        position: &[D::Vector],
-        cell: &[u32],
-        half_size: &[D::Vector],
+        particles: &ParticleSet<D>,
     ) {
         let stride = self.stride;
         self.count
@@ -145,41 +145,53 @@ impl<D: Dim> ShapeBuffers<D> {
             .enumerate()
             .with_min_len(256)
             .for_each(|(p, (((count, nodes), s), g))| {
-                *count = particle_shape::<D>(
-                    shape,
-                    grid,
-                    &position[p],
-                    cell[p] as usize,
-                    &half_size[p],
-                    nodes,
-                    s,
-                    g,
-                ) as u16;
+                let domain = ParticleDomain {
+                    position: &particles.position[p],
+                    cell: particles.cell[p] as usize,
+                    half_size: &particles.half_size[p],
+                    def_grad: &particles.def_grad[p],
+                };
+                *count = particle_shape::<D>(shape, grid, &domain, nodes, s, g) as u16;
             });
     }
 }
 
+/// What a shape family may read of one particle.
+#[derive(Debug, Clone, Copy)]
+pub struct ParticleDomain<'a, D: Dim> {
+    /// Start-of-step position.
+    pub position: &'a D::Vector,
+    /// Cell number holding the particle (as the last reset found it).
+    pub cell: usize,
+    /// Half-size of the undeformed domain per axis.
+    pub half_size: &'a D::Vector,
+    /// Deformation gradient, row-major 3×3 (deformed-domain families).
+    pub def_grad: &'a [f64; 9],
+}
+
 /// Computes one particle's nodes, S and G; returns the node count.
-#[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn particle_shape<D: Dim>(
     shape: ShapeFunction,
     grid: &RegularGrid<D>,
-    x: &D::Vector,
-    cell: usize,
-    half: &D::Vector,
+    particle: &ParticleDomain<'_, D>,
     nodes: &mut [u32],
     s_out: &mut [f64],
     g_out: &mut [D::Vector],
 ) -> usize {
-    let idx = grid.cell_indices(cell);
+    let x = particle.position;
+    // The cell from the position, with the same arithmetic "Reset Elements" used to find it
+    // (this avoids integer divisions to decode the cell number).
+    let idx = grid
+        .cell_of(x)
+        .unwrap_or_else(|| grid.cell_indices(particle.cell));
     let mut axes = [AxisWeights::default(); 3];
     let mut scale = [0.0; 3];
     for a in 0..D::N {
         let lo = grid.min[a] + idx[a] as f64 * grid.h[a];
         let hi = grid.min[a] + (idx[a] + 1) as f64 * grid.h[a];
         let xi = (2.0 * x[a] - lo - hi) / grid.h[a];
-        let ell = 2.0 * half[a] / grid.h[a];
+        let ell = 2.0 * particle.half_size[a] / grid.h[a];
         axes[a] = shape.axis_weights(xi, ell);
         scale[a] = 2.0 / grid.h[a];
     }

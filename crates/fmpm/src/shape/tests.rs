@@ -51,8 +51,14 @@ fn check_family<D: Dim>(shape: ShapeFunction) {
             let mut nodes = vec![0u32; stride];
             let mut s = vec![0.0; stride];
             let mut gr = vec![D::Vector::default(); stride];
-            let count =
-                particle_shape::<D>(shape, &g, &x, cell, &half, &mut nodes, &mut s, &mut gr);
+            let f = crate::particles::IDENTITY9;
+            let domain = ParticleDomain {
+                position: &x,
+                cell,
+                half_size: &half,
+                def_grad: &f,
+            };
+            let count = particle_shape::<D>(shape, &g, &domain, &mut nodes, &mut s, &mut gr);
             let sum: f64 = s[..count].iter().sum();
             assert!((sum - 1.0).abs() < 1e-12, "{shape:?} n={n}: ΣS = {sum}");
             // A linear field u = c + b·x is reproduced, and so is its gradient b.

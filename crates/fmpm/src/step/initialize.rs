@@ -25,13 +25,7 @@ pub fn initialize<D: Dim>(
     clock: &Clock,
 ) {
     nodes.clear();
-    shapes.compute(
-        method.shape,
-        grid,
-        &particles.position,
-        &particles.cell,
-        &particles.half_size,
-    );
+    shapes.compute(method.shape, grid, particles);
     loads.apply(particles, clock.time);
     bcs.evaluate(grid, clock.time);
 }

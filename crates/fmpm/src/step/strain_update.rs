@@ -67,16 +67,28 @@ pub(crate) fn strain_update<D: Dim>(
                     *x *= dt_s;
                 }
             }
-            let mut st = PointState {
-                stress: *stress,
-                pressure: *pressure,
-                def_grad: *f,
-                b: *b,
-                j: *j,
-                work: *w,
-            };
-            materials[material[p] as usize].update(&du, &mut st, def_grad_terms);
-            if st.stress.iter().any(|s| !s.is_finite()) || !st.j.is_finite() {
+            // Each material touches only the fields it keeps (Type 1 has no B, J or P).
+            match &materials[material[p] as usize] {
+                Material::IsotropicElastic(m) => m.update_fields(&du, stress, f, w),
+                other => {
+                    let mut st = PointState {
+                        stress: *stress,
+                        pressure: *pressure,
+                        def_grad: *f,
+                        b: *b,
+                        j: *j,
+                        work: *w,
+                    };
+                    other.update(&du, &mut st, def_grad_terms);
+                    *stress = st.stress;
+                    *pressure = st.pressure;
+                    *f = st.def_grad;
+                    *b = st.b;
+                    *j = st.j;
+                    *w = st.work;
+                }
+            }
+            if stress.iter().any(|s| !s.is_finite()) || !j.is_finite() {
                 return Err(RunError::NonFinite {
                     particle: p + 1,
                     quantity: "stress",
@@ -85,12 +97,6 @@ pub(crate) fn strain_update<D: Dim>(
                     stage,
                 });
             }
-            *stress = st.stress;
-            *pressure = st.pressure;
-            *f = st.def_grad;
-            *b = st.b;
-            *j = st.j;
-            *w = st.work;
             Ok(())
         })
 }

@@ -53,9 +53,7 @@ pub fn update_particles<D: Dim>(
             &particles.mass,
             nodes,
             bcs,
-            &mut scratch.increment,
-            &mut scratch.velocity,
-            &mut scratch.correction,
+            scratch,
             Some(dt),
         );
     }

@@ -60,17 +60,7 @@ pub(super) fn strain_pass_velocity<D: Dim>(
     if let ParticleUpdate::Fmpm { order } = update {
         if order > 1 {
             scratch.increment.copy_from_slice(&scratch.velocity);
-            full_mass_loop(
-                order,
-                shapes,
-                &particles.mass,
-                nodes,
-                bcs,
-                &mut scratch.increment,
-                &mut scratch.velocity,
-                &mut scratch.correction,
-                None,
-            );
+            full_mass_loop(order, shapes, &particles.mass, nodes, bcs, scratch, None);
         }
     }
 }

@@ -12,9 +12,10 @@ use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
 use crate::grid::NodalFields;
 use crate::shape::ShapeBuffers;
+use crate::simulation::NodalScratch;
 
-/// Runs orders 2..=`order` of the loop. On entry `increment` holds Δv(1) and `total` the
-/// running sum; on exit `total` holds the result. `correction` is scratch.
+/// Runs orders 2..=`order` of the loop. On entry `scratch.increment` holds Δv(1) and
+/// `scratch.velocity` the running sum; on exit `scratch.velocity` holds the result.
 /// `reaction_dt` is `Some(Δt)` in the particle pass, where zeroed momentum counts as reaction.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn full_mass_loop<D: Dim>(
@@ -23,11 +24,15 @@ pub(crate) fn full_mass_loop<D: Dim>(
     particle_mass: &[f64],
     nodes: &NodalFields<D>,
     bcs: &mut GridBcs,
-    increment: &mut [D::Vector],
-    total: &mut [D::Vector],
-    correction: &mut [D::Vector],
+    scratch: &mut NodalScratch<D>,
     reaction_dt: Option<f64>,
 ) {
+    let NodalScratch {
+        velocity: total,
+        increment,
+        correction,
+        ..
+    } = scratch;
     for _ in 2..=order {
         // For each particle, w_p = Σ_j S_pj Δv_j, then q_i += M_p S_pi w_p: one pass over the
         // shape buffers, in particle order (a fixed summation order for any thread count).
@@ -138,21 +143,23 @@ mod tests {
     /// v(k) from the loop with p/m as the seed.
     fn loop_velocity(sim: &mut Simulation<D2>, k: usize) -> Vec<[f64; 2]> {
         let n = sim.grid.node_count();
-        let mut v: Vec<[f64; 2]> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
-        let mut inc = v.clone();
-        let mut q = vec![[0.0; 2]; n];
+        let v: Vec<[f64; 2]> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
+        let mut scratch = NodalScratch {
+            increment: v.clone(),
+            velocity: v,
+            acceleration: vec![[0.0; 2]; n],
+            correction: vec![[0.0; 2]; n],
+        };
         full_mass_loop(
             k,
             &sim.shapes,
             &sim.particles.mass,
             &sim.nodes,
             &mut sim.bcs,
-            &mut inc,
-            &mut v,
-            &mut q,
+            &mut scratch,
             None,
         );
-        v
+        scratch.velocity
     }
 
     /// The consistent mass matrix m̃ = Sᵀ M S on the active nodes (dense), and their numbers.

@@ -36,6 +36,48 @@ pub enum Command {
     /// particle and the process's peak memory. With several methods it also reports the cost of
     /// each FMPM/XPIC step relative to FLIP.
     Bench(BenchArgs),
+    /// Plot columns of global archives against time, as a PNG image.
+    ///
+    /// Reads NairnMPM global archives (<ArchiveRoot>.global) and draws each --column of each
+    /// file against the first column, time, with legend entries "LABEL: COLUMN". Several
+    /// columns give one panel per column, stacked vertically. Exit status: 0 when the image was
+    /// written, 2 for a missing or unusable file or a column a file does not have (the message
+    /// lists the file's columns), 1 when the image cannot be written.
+    Plot(PlotArgs),
+}
+
+/// `fmpm plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The global archives to plot (*.global).
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+    /// A column to plot, by its #setName name (e.g. "Kinetic Energy"); repeat for one panel per
+    /// column.
+    #[arg(short, long, value_name = "NAME", required = true)]
+    pub column: Vec<String>,
+    /// Legend label of a file, one per file in order [default: the file name without
+    /// .global].
+    #[arg(short, long, value_name = "NAME")]
+    pub label: Vec<String>,
+    /// Title above the plot.
+    #[arg(short, long)]
+    pub title: Option<String>,
+    /// Label of the x axis (the archive does not record its time unit; Legacy units write ms).
+    #[arg(long, value_name = "TEXT", default_value = "time")]
+    pub x_label: String,
+    /// Logarithmic y axes (values <= 0 are left out).
+    #[arg(long)]
+    pub log_y: bool,
+    /// The PNG file to write.
+    #[arg(short, long, value_name = "OUT.png")]
+    pub output: PathBuf,
+    /// Image width in pixels.
+    #[arg(long, value_name = "PX", default_value_t = 1200, value_parser = clap::value_parser!(u32).range(100..=10000))]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, value_name = "PX", default_value_t = 800, value_parser = clap::value_parser!(u32).range(100..=10000))]
+    pub height: u32,
 }
 
 /// `fmpm bench`.

@@ -5,6 +5,7 @@
 
 mod bench;
 mod cli;
+mod plot;
 mod progress;
 
 use std::path::{Path, PathBuf};
@@ -51,6 +52,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run(&args),
         Command::Check(args) => check(&args),
         Command::Bench(args) => bench::bench(&args),
+        Command::Plot(args) => plot::plot(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -23,6 +23,7 @@ pub mod cfmt;
 pub mod global;
 pub mod log;
 pub mod paths;
+pub mod plot;
 pub mod sink;
 pub mod units;
 pub mod vtk;
@@ -33,6 +34,7 @@ pub use log::{
     expected_steps, report_text, setup_text, stage_table, RunContext, RunLog, RunOutcome,
 };
 pub use paths::ArchivePaths;
+pub use plot::{Figure, GlobalTable, Panel, PlotError, Series};
 pub use sink::{Progress, ProgressFn, RunArchives};
 pub use units::OutputScale;
 pub use vtk::{VtkSeries, VtuEncoding};

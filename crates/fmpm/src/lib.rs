@@ -41,6 +41,7 @@ pub mod grid;
 pub mod materials;
 pub mod model;
 pub mod particles;
+pub mod scatter;
 pub mod shape;
 pub mod simulation;
 pub mod step;

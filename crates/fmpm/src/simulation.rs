@@ -15,6 +15,7 @@ use crate::model::{
 };
 use crate::model::{CustomTask, ParticleUpdate};
 use crate::particles::ParticleSet;
+use crate::scatter::ScatterPlan;
 use crate::shape::ShapeBuffers;
 use crate::tasks::{PeriodicXpicTask, Task};
 
@@ -132,6 +133,8 @@ pub struct Simulation<D: Dim> {
     pub scratch: NodalScratch<D>,
     /// Shape-function buffers.
     pub shapes: ShapeBuffers<D>,
+    /// Particle order for the deterministic parallel scatters, rebuilt every step.
+    pub scatter: ScatterPlan,
     /// Materials.
     pub materials: Vec<Material>,
     /// Method options.
@@ -315,6 +318,7 @@ impl<D: Dim> Simulation<D> {
         };
         let mut sim = Simulation {
             shapes: ShapeBuffers::new(method.shape, n),
+            scatter: ScatterPlan::default(),
             particles,
             nodes,
             scratch,

@@ -7,6 +7,7 @@ use crate::dim::Dim;
 use crate::grid::NodalFields;
 use crate::particles::voigt::*;
 use crate::particles::ParticleSet;
+use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::ShapeBuffers;
 
 /// Scatters internal and particle external forces to the grid.
@@ -14,15 +15,18 @@ use crate::shape::ShapeBuffers;
 pub fn extrapolate_grid_forces<D: Dim>(
     particles: &ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
+    plan: &ScatterPlan,
     nodes: &mut NodalFields<D>,
 ) {
-    for p in 0..particles.len() {
+    let force = Disjoint::new(&mut nodes.force);
+    plan.for_each(|p| {
         let (node, s, g) = shapes.of(p);
         let m = particles.mass[p];
         let sig = &particles.stress[p];
         let fp = particles.external_force[p];
         for ((&i, &s_ip), g_ip) in node.iter().zip(s).zip(g) {
-            let f = &mut nodes.force[i as usize];
+            // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
+            let f = unsafe { force.get(i as usize) };
             if D::N == 2 {
                 f[0] += -m * (sig[XX] * g_ip[0] + sig[XY] * g_ip[1]) + s_ip * fp[0];
                 f[1] += -m * (sig[XY] * g_ip[0] + sig[YY] * g_ip[1]) + s_ip * fp[1];
@@ -36,5 +40,5 @@ pub fn extrapolate_grid_forces<D: Dim>(
                     -m * (sig[XZ] * g_ip[0] + sig[YZ] * g_ip[1] + sig[ZZ] * g_ip[z]) + s_ip * fp[z];
             }
         }
-    }
+    });
 }

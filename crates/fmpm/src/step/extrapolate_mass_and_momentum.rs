@@ -12,6 +12,7 @@
 use crate::dim::{axpy, Dim};
 use crate::grid::{NodalFields, RegularGrid};
 use crate::particles::ParticleSet;
+use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::ShapeBuffers;
 
 /// Scatters mass and momentum to the grid and saves the momentum copy.
@@ -20,33 +21,10 @@ pub fn extrapolate_mass_and_momentum<D: Dim>(
     particles: &ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
     grid: &RegularGrid<D>,
+    plan: &ScatterPlan,
     nodes: &mut NodalFields<D>,
 ) {
-    if !particles.velocity_gradient.is_empty() {
-        for p in 0..particles.len() {
-            let (node, s, _) = shapes.of(p);
-            for (&i, &s_ip) in node.iter().zip(s) {
-                let i = i as usize;
-                nodes.mass[i] += s_ip * particles.mass[p];
-                nodes.active[i] = true;
-            }
-        }
-        affine_momentum(particles, shapes, grid, nodes);
-        nodes.momentum_copy.copy_from_slice(&nodes.momentum);
-        return;
-    }
-    for p in 0..particles.len() {
-        let (node, s, _) = shapes.of(p);
-        let m_p = particles.mass[p];
-        let v_p = particles.velocity[p];
-        for (&i, &s_ip) in node.iter().zip(s) {
-            let i = i as usize;
-            let w = s_ip * m_p;
-            nodes.mass[i] += w;
-            axpy::<D>(&mut nodes.momentum[i], w, &v_p);
-            nodes.active[i] = true;
-        }
-    }
+    scatter_momentum(particles, shapes, grid, plan, nodes, true);
     nodes.momentum_copy.copy_from_slice(&nodes.momentum);
 }
 
@@ -56,47 +34,59 @@ pub(crate) fn reextrapolate_momentum<D: Dim>(
     particles: &ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
     grid: &RegularGrid<D>,
+    plan: &ScatterPlan,
     nodes: &mut NodalFields<D>,
 ) {
     nodes.momentum.fill(D::Vector::default());
-    if !particles.velocity_gradient.is_empty() {
-        affine_momentum(particles, shapes, grid, nodes);
-        return;
-    }
-    for p in 0..particles.len() {
-        let (node, s, _) = shapes.of(p);
-        let m_p = particles.mass[p];
-        let v_p = particles.velocity[p];
-        for (&i, &s_ip) in node.iter().zip(s) {
-            axpy::<D>(&mut nodes.momentum[i as usize], s_ip * m_p, &v_p);
-        }
-    }
+    scatter_momentum(particles, shapes, grid, plan, nodes, false);
 }
 
-/// p_i += Σ_p S_ip m_p (v_p + L_p(x_i − x_p)), with x_p = Σ_i S_ip x_i.
-fn affine_momentum<D: Dim>(
+/// p_i += Σ_p S_ip m_p v_p (the affine v_p + L_p(x_i − x_p) with velocity-gradient tracking,
+/// x_p = Σ_i S_ip x_i); with `with_mass` also m_i += Σ_p S_ip m_p and the active flags.
+fn scatter_momentum<D: Dim>(
     particles: &ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
     grid: &RegularGrid<D>,
+    plan: &ScatterPlan,
     nodes: &mut NodalFields<D>,
+    with_mass: bool,
 ) {
-    for p in 0..particles.len() {
+    let affine = !particles.velocity_gradient.is_empty();
+    let mass = Disjoint::new(&mut nodes.mass);
+    let momentum = Disjoint::new(&mut nodes.momentum);
+    let active = Disjoint::new(&mut nodes.active);
+    plan.for_each(|p| {
         let (node, s, _) = shapes.of(p);
-        let mut x_p = D::Vector::default();
-        for (&i, &s_ip) in node.iter().zip(s) {
-            axpy::<D>(&mut x_p, s_ip, &grid.node_position(i as usize));
-        }
         let m_p = particles.mass[p];
-        let l = &particles.velocity_gradient[p];
+        let v_p = particles.velocity[p];
+        let mut x_p = D::Vector::default();
+        if affine {
+            for (&i, &s_ip) in node.iter().zip(s) {
+                axpy::<D>(&mut x_p, s_ip, &grid.node_position(i as usize));
+            }
+        }
         for (&i, &s_ip) in node.iter().zip(s) {
-            let x_i = grid.node_position(i as usize);
-            let mut v = particles.velocity[p];
-            for a in 0..D::N {
-                for b in 0..D::N {
-                    v[a] += l[3 * a + b] * (x_i[b] - x_p[b]);
+            let i = i as usize;
+            let w = s_ip * m_p;
+            let mut v = v_p;
+            if affine {
+                let l = &particles.velocity_gradient[p];
+                let x_i = grid.node_position(i);
+                for a in 0..D::N {
+                    for b in 0..D::N {
+                        v[a] += l[3 * a + b] * (x_i[b] - x_p[b]);
+                    }
                 }
             }
-            axpy::<D>(&mut nodes.momentum[i as usize], s_ip * m_p, &v);
+            // SAFETY: the scatter plan visits particles so that no two running at once share
+            // a node (see `crate::scatter`).
+            unsafe {
+                axpy::<D>(momentum.get(i), w, &v);
+                if with_mass {
+                    *mass.get(i) += w;
+                    *active.get(i) = true;
+                }
+            }
         }
-    }
+    });
 }

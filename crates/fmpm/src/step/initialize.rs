@@ -8,10 +8,12 @@ use crate::bcs::{GridBcs, ParticleLoads};
 use crate::dim::Dim;
 use crate::grid::{NodalFields, RegularGrid};
 use crate::particles::ParticleSet;
+use crate::scatter::ScatterPlan;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, Method};
 
-/// Zeroes nodal fields, fills the shape buffers, sets loads and BC values for time `clock.time`.
+/// Zeroes nodal fields, fills the shape buffers, groups the particles for the parallel
+/// scatters, sets loads and BC values for time `clock.time`.
 #[doc(alias = "Initialize")]
 #[allow(clippy::too_many_arguments)]
 pub fn initialize<D: Dim>(
@@ -19,6 +21,7 @@ pub fn initialize<D: Dim>(
     grid: &RegularGrid<D>,
     nodes: &mut NodalFields<D>,
     shapes: &mut ShapeBuffers<D>,
+    scatter: &mut ScatterPlan,
     bcs: &mut GridBcs,
     loads: &ParticleLoads,
     method: &Method,
@@ -26,6 +29,7 @@ pub fn initialize<D: Dim>(
 ) {
     nodes.clear();
     shapes.compute(method.shape, grid, particles);
+    scatter.build(grid, &particles.cell);
     loads.apply(particles, clock.time);
     bcs.evaluate(grid, clock.time);
 }

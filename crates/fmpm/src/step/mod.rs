@@ -62,6 +62,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         nodes,
         scratch,
         shapes,
+        scatter,
         materials: mats,
         method: m,
         damping,
@@ -80,29 +81,31 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
     clock.step += 1;
     let c = *clock;
     timed(t, "Initialize", || {
-        initialize(pts, grid, nodes, shapes, bcs, loads, m, &c)
+        initialize(pts, grid, nodes, shapes, scatter, bcs, loads, m, &c)
     });
     timed(t, "Extrapolate Mass and Momentum", || {
-        extrapolate_mass_and_momentum(pts, shapes, grid, nodes)
+        extrapolate_mass_and_momentum(pts, shapes, grid, scatter, nodes)
     });
     timed(t, "Post Extrapolation", || {
         post_extrapolation(nodes, bcs, m)
     });
     timed(t, "Update Strains First", || {
-        update_strains_first(pts, shapes, nodes, scratch, mats, bcs, m, *u, &c)
+        update_strains_first(pts, shapes, scatter, nodes, scratch, mats, bcs, m, *u, &c)
     })?;
     timed(t, "Extrapolate Grid Forces", || {
-        extrapolate_grid_forces(pts, shapes, nodes)
+        extrapolate_grid_forces(pts, shapes, scatter, nodes)
     });
     timed(t, "Post Force Extrapolation", || {
         post_force_extrapolation(nodes, bcs, gravity, &c)
     });
     timed(t, "Update Momenta", || update_momenta(nodes, bcs, *u, &c));
     timed(t, "Update Particles", || {
-        update_particles(pts, shapes, nodes, scratch, bcs, damping, *u, &c)
+        update_particles(pts, shapes, scatter, nodes, scratch, bcs, damping, *u, &c)
     })?;
     timed(t, "Update Strains Last", || {
-        update_strains_last(pts, shapes, grid, nodes, scratch, mats, bcs, m, *u, &c)
+        update_strains_last(
+            pts, shapes, scatter, grid, nodes, scratch, mats, bcs, m, *u, &c,
+        )
     })?;
     timed(t, "Run Custom Tasks", || {
         run_custom_tasks(tasks, u, notices, &c)

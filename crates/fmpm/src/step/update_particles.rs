@@ -9,6 +9,7 @@ use crate::error::RunError;
 use crate::grid::NodalFields;
 use crate::model::ParticleUpdate;
 use crate::particles::ParticleSet;
+use crate::scatter::ScatterPlan;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, NodalScratch};
 use crate::update::{full_mass_loop, move_particles, Flip, Fmpm, Xpic};
@@ -20,6 +21,7 @@ use rayon::prelude::*;
 pub fn update_particles<D: Dim>(
     particles: &mut ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
+    plan: &ScatterPlan,
     nodes: &NodalFields<D>,
     scratch: &mut NodalScratch<D>,
     bcs: &mut GridBcs,
@@ -50,6 +52,7 @@ pub fn update_particles<D: Dim>(
         full_mass_loop(
             order,
             shapes,
+            plan,
             &particles.mass,
             nodes,
             bcs,

@@ -10,6 +10,7 @@ use crate::grid::NodalFields;
 use crate::materials::Material;
 use crate::model::{ParticleUpdate, StrainUpdate};
 use crate::particles::ParticleSet;
+use crate::scatter::ScatterPlan;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, Method, NodalScratch};
 use crate::update::full_mass_loop;
@@ -20,6 +21,7 @@ use crate::update::full_mass_loop;
 pub fn update_strains_first<D: Dim>(
     particles: &mut ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
+    plan: &ScatterPlan,
     nodes: &NodalFields<D>,
     scratch: &mut NodalScratch<D>,
     materials: &[Material],
@@ -33,7 +35,7 @@ pub fn update_strains_first<D: Dim>(
         StrainUpdate::UsavgPlus | StrainUpdate::UsavgMinus => 0.5 * clock.dt,
         StrainUpdate::UslPlus | StrainUpdate::UslMinus => return Ok(()),
     };
-    strain_pass_velocity(particles, shapes, nodes, scratch, bcs, update);
+    strain_pass_velocity(particles, shapes, plan, nodes, scratch, bcs, update);
     strain_update(
         particles,
         shapes,
@@ -51,6 +53,7 @@ pub fn update_strains_first<D: Dim>(
 pub(super) fn strain_pass_velocity<D: Dim>(
     particles: &ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
+    plan: &ScatterPlan,
     nodes: &NodalFields<D>,
     scratch: &mut NodalScratch<D>,
     bcs: &mut GridBcs,
@@ -60,7 +63,16 @@ pub(super) fn strain_pass_velocity<D: Dim>(
     if let ParticleUpdate::Fmpm { order } = update {
         if order > 1 {
             scratch.increment.copy_from_slice(&scratch.velocity);
-            full_mass_loop(order, shapes, &particles.mass, nodes, bcs, scratch, None);
+            full_mass_loop(
+                order,
+                shapes,
+                plan,
+                &particles.mass,
+                nodes,
+                bcs,
+                scratch,
+                None,
+            );
         }
     }
 }

@@ -15,6 +15,7 @@ use crate::grid::{NodalFields, RegularGrid};
 use crate::materials::Material;
 use crate::model::{ParticleUpdate, StrainUpdate};
 use crate::particles::ParticleSet;
+use crate::scatter::ScatterPlan;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, Method, NodalScratch};
 
@@ -24,6 +25,7 @@ use crate::simulation::{Clock, Method, NodalScratch};
 pub fn update_strains_last<D: Dim>(
     particles: &mut ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
+    plan: &ScatterPlan,
     grid: &RegularGrid<D>,
     nodes: &mut NodalFields<D>,
     scratch: &mut NodalScratch<D>,
@@ -41,9 +43,9 @@ pub fn update_strains_last<D: Dim>(
     };
     let fmpm_loop = matches!(update, ParticleUpdate::Fmpm { order } if order > 1);
     if su.reextrapolates() {
-        reextrapolate_momentum(particles, shapes, grid, nodes);
+        reextrapolate_momentum(particles, shapes, grid, plan, nodes);
         bcs.impose_on_momentum(nodes);
-        strain_pass_velocity(particles, shapes, nodes, scratch, bcs, update);
+        strain_pass_velocity(particles, shapes, plan, nodes, scratch, bcs, update);
     } else if !fmpm_loop {
         lumped_velocity(nodes, &mut scratch.velocity);
     }

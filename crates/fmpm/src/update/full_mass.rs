@@ -11,6 +11,7 @@
 use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
 use crate::grid::NodalFields;
+use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::ShapeBuffers;
 use crate::simulation::NodalScratch;
 
@@ -21,6 +22,7 @@ use crate::simulation::NodalScratch;
 pub(crate) fn full_mass_loop<D: Dim>(
     order: usize,
     shapes: &ShapeBuffers<D>,
+    plan: &ScatterPlan,
     particle_mass: &[f64],
     nodes: &NodalFields<D>,
     bcs: &mut GridBcs,
@@ -35,18 +37,22 @@ pub(crate) fn full_mass_loop<D: Dim>(
     } = scratch;
     for _ in 2..=order {
         // For each particle, w_p = Σ_j S_pj Δv_j, then q_i += M_p S_pi w_p: one pass over the
-        // shape buffers, in particle order (a fixed summation order for any thread count).
+        // shape buffers, in the scatter plan's fixed order.
         correction.fill(D::Vector::default());
-        for (p, &m_p) in particle_mass.iter().enumerate() {
+        let inc: &[D::Vector] = increment;
+        let q = Disjoint::new(correction);
+        plan.for_each(|p| {
             let (node, s, _) = shapes.of(p);
             let mut w = D::Vector::default();
             for (&j, &s_pj) in node.iter().zip(s) {
-                axpy::<D>(&mut w, s_pj, &increment[j as usize]);
+                axpy::<D>(&mut w, s_pj, &inc[j as usize]);
             }
+            let m_p = particle_mass[p];
             for (&i, &s_pi) in node.iter().zip(s) {
-                axpy::<D>(&mut correction[i as usize], m_p * s_pi, &w);
+                // SAFETY: the plan keeps concurrently visited particles node-disjoint.
+                axpy::<D>(unsafe { q.get(i as usize) }, m_p * s_pi, &w);
             }
-        }
+        });
         for i in 0..increment.len() {
             if nodes.active[i] && nodes.mass[i] != 0.0 {
                 let inv_m = 1.0 / nodes.mass[i];
@@ -131,12 +137,19 @@ mod tests {
             &s.grid,
             &mut s.nodes,
             &mut s.shapes,
+            &mut s.scatter,
             &mut s.bcs,
             &s.loads,
             &s.method,
             &c,
         );
-        crate::step::extrapolate_mass_and_momentum(&s.particles, &s.shapes, &s.grid, &mut s.nodes);
+        crate::step::extrapolate_mass_and_momentum(
+            &s.particles,
+            &s.shapes,
+            &s.grid,
+            &s.scatter,
+            &mut s.nodes,
+        );
         sim
     }
 
@@ -153,6 +166,7 @@ mod tests {
         full_mass_loop(
             k,
             &sim.shapes,
+            &sim.scatter,
             &sim.particles.mass,
             &sim.nodes,
             &mut sim.bcs,

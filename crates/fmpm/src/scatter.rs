@@ -1,0 +1,204 @@
+//! Deterministic parallel scatter from particles to nodes.
+//!
+//! Particles are grouped by tile: blocks of [`TILE`] cells per axis. A particle touches nodes
+//! from one node before its cell to two after it, so two particles whose tiles are two tiles
+//! apart on some axis never share a node. Tiles are coloured by the parity of their index on
+//! each axis (2^D colours); the colours run one after another and the tiles of one colour run
+//! in parallel, each tile's particles in particle order. Every node therefore receives its
+//! contributions in an order fixed by the particle positions alone: results are bit-identical
+//! for any thread count.
+
+use crate::dim::Dim;
+use crate::grid::RegularGrid;
+use rayon::prelude::*;
+use std::marker::PhantomData;
+
+/// Tile width in cells. Any width of at least 3 keeps same-coloured tiles node-disjoint for
+/// supports of up to four nodes per axis (Classic, uGIMP, B2SPLINE, B2GIMP).
+pub const TILE: usize = 4;
+
+/// Particles grouped by colour and tile, rebuilt every step after the cells change.
+#[derive(Debug, Clone, Default)]
+pub struct ScatterPlan {
+    /// Particle indices, sorted by (colour, tile, particle).
+    order: Vec<u32>,
+    /// For each colour, the ranges of `order` that make up its tiles.
+    tiles: Vec<Vec<(u32, u32)>>,
+    /// Scratch: tile key of each particle.
+    key: Vec<u32>,
+    /// Scratch: particles per key.
+    count: Vec<u32>,
+    /// Tiles per axis.
+    tiles_per_axis: [usize; 3],
+}
+
+impl ScatterPlan {
+    /// Groups the particles by tile from their cells (0-based cell numbers).
+    pub fn build<D: Dim>(&mut self, grid: &RegularGrid<D>, cells: &[u32]) {
+        let colours = 1usize << D::N;
+        let mut per_axis = [1usize; 3];
+        for (a, n) in per_axis.iter_mut().enumerate().take(D::N) {
+            *n = grid.cells[a].div_ceil(TILE);
+        }
+        self.tiles_per_axis = per_axis;
+        // Key = colour · (tiles per colour) + tile index within the colour, so that sorting by
+        // key groups by colour, then by tile.
+        let half: Vec<usize> = (0..D::N).map(|a| per_axis[a].div_ceil(2)).collect();
+        let per_colour: usize = half.iter().product();
+        let keys = colours * per_colour;
+        self.key.resize(cells.len(), 0);
+        self.key
+            .par_iter_mut()
+            .zip(cells.par_iter())
+            .with_min_len(4096)
+            .for_each(|(k, &c)| {
+                let idx = grid.cell_indices(c as usize);
+                let (mut colour, mut within, mut stride) = (0usize, 0usize, 1usize);
+                for a in 0..D::N {
+                    let t = idx[a] / TILE;
+                    colour |= (t & 1) << a;
+                    within += (t / 2) * stride;
+                    stride *= half[a];
+                }
+                *k = (colour * per_colour + within) as u32;
+            });
+        // Counting sort by key (stable: particle order within a tile).
+        self.count.clear();
+        self.count.resize(keys + 1, 0);
+        for &k in &self.key {
+            self.count[k as usize + 1] += 1;
+        }
+        for k in 0..keys {
+            self.count[k + 1] += self.count[k];
+        }
+        self.order.resize(cells.len(), 0);
+        let mut next = self.count.clone();
+        for (p, &k) in self.key.iter().enumerate() {
+            self.order[next[k as usize] as usize] = p as u32;
+            next[k as usize] += 1;
+        }
+        self.tiles.resize(colours, Vec::new());
+        for (colour, tiles) in self.tiles.iter_mut().enumerate() {
+            tiles.clear();
+            for t in 0..per_colour {
+                let k = colour * per_colour + t;
+                let (start, end) = (self.count[k], self.count[k + 1]);
+                if end > start {
+                    tiles.push((start, end));
+                }
+            }
+        }
+    }
+
+    /// Calls `visit(p)` for every particle: colours in turn, the tiles of a colour in
+    /// parallel, particles of a tile in order. `visit` may write to the nodes of particle p
+    /// through a [`Disjoint`] view.
+    pub fn for_each(&self, visit: impl Fn(usize) + Sync) {
+        for tiles in &self.tiles {
+            tiles.par_iter().for_each(|&(start, end)| {
+                for &p in &self.order[start as usize..end as usize] {
+                    visit(p as usize);
+                }
+            });
+        }
+    }
+}
+
+/// A mutable slice that the tiles of one colour write to concurrently. Each index is written by
+/// at most one tile of a colour, which [`ScatterPlan`] guarantees for the nodes of the
+/// particles it visits.
+pub struct Disjoint<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _borrow: PhantomData<&'a mut [T]>,
+}
+
+// SAFETY: access goes through `get`, whose callers uphold that no two threads touch the same
+// index at once (the scatter plan's colouring).
+unsafe impl<T: Send> Sync for Disjoint<'_, T> {}
+unsafe impl<T: Send> Send for Disjoint<'_, T> {}
+
+impl<'a, T> Disjoint<'a, T> {
+    /// Wraps a slice for the duration of one scatter.
+    pub fn new(slice: &'a mut [T]) -> Self {
+        Disjoint {
+            ptr: slice.as_mut_ptr(),
+            len: slice.len(),
+            _borrow: PhantomData,
+        }
+    }
+
+    /// The element at `i`.
+    ///
+    /// # Safety
+    /// No other thread may access index `i` while the returned reference lives. Inside
+    /// [`ScatterPlan::for_each`] this holds for the nodes of the visited particle.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn get(&self, i: usize) -> &mut T {
+        assert!(
+            i < self.len,
+            "node {i} outside the grid ({} nodes)",
+            self.len
+        );
+        // SAFETY: in bounds (checked above); exclusive per the caller's contract.
+        unsafe { &mut *self.ptr.add(i) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dim::D2;
+    use crate::model::{AxisSpec, GridSpec};
+
+    #[test]
+    fn every_particle_is_visited_once_and_same_coloured_tiles_share_no_node() {
+        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec {
+            axes: vec![
+                AxisSpec::with_cell_size(0.0, 30.0, 1.0),
+                AxisSpec::with_cell_size(0.0, 17.0, 1.0),
+            ],
+            thickness: 1.0,
+        })
+        .unwrap();
+        // Three particles in every interior cell, in a scrambled order.
+        let mut cells = Vec::new();
+        for k in 0..3 {
+            for c in 0..grid.cell_count() {
+                if !grid.is_edge_cell(&grid.cell_indices(c)) {
+                    cells.push(((c * 7919 + k * 31) % grid.cell_count()) as u32);
+                }
+            }
+        }
+        cells.retain(|&c| !grid.is_edge_cell(&grid.cell_indices(c as usize)));
+        let mut plan = ScatterPlan::default();
+        plan.build(&grid, &cells);
+        let mut seen = vec![0; cells.len()];
+        for &p in &plan.order {
+            seen[p as usize] += 1;
+        }
+        assert!(seen.iter().all(|&n| n == 1));
+        for tiles in &plan.tiles {
+            let mut owner = vec![usize::MAX; grid.node_count()];
+            for (t, &(start, end)) in tiles.iter().enumerate() {
+                for &p in &plan.order[start as usize..end as usize] {
+                    let idx = grid.cell_indices(cells[p as usize] as usize);
+                    // Support: one node before the cell to two after it, on each axis.
+                    for dy in -1i64..=2 {
+                        for dx in -1i64..=2 {
+                            let node =
+                                [(idx[0] as i64 + dx) as usize, (idx[1] as i64 + dy) as usize];
+                            let n = grid.node_number(&node);
+                            assert!(
+                                owner[n] == usize::MAX || owner[n] == t,
+                                "node {n} shared by two tiles of one colour"
+                            );
+                            owner[n] = t;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

@@ -13,6 +13,7 @@ use crate::grid::NodalFields;
 use crate::grid::RegularGrid;
 use crate::particles::ParticleSet;
 use crate::simulation::Clock;
+use rayon::prelude::*;
 
 /// Updates particle cells; returns an error when too many particles have left the grid.
 #[doc(alias = "ResetElementsTask")]
@@ -28,32 +29,44 @@ pub fn reset_elements<D: Dim>(
     clock: &Clock,
 ) -> Result<(), RunError> {
     damping.update_feedback(nodes, clock.time, clock.dt);
-    for p in 0..particles.len() {
-        let x = particles.position[p];
-        match grid.cell_of(&x).filter(|c| !grid.is_edge_cell(c)) {
-            Some(c) => particles.cell[p] = grid.cell_number(&c) as u32,
-            None => {
-                *left_grid += 1;
-                if *left_grid > leave_limit {
-                    return Err(RunError::LeftGrid {
-                        count: *left_grid,
-                        limit: leave_limit,
-                        particle: p + 1,
-                        step: clock.step,
-                        time: clock.time,
-                    });
+    // New cells in parallel; particles that left keep their old cell and are handled below,
+    // in particle order.
+    let left: Vec<usize> = particles
+        .cell
+        .par_iter_mut()
+        .zip(particles.position.par_iter())
+        .enumerate()
+        .with_min_len(1024)
+        .filter_map(
+            |(p, (cell, x))| match grid.cell_of(x).filter(|c| !grid.is_edge_cell(c)) {
+                Some(c) => {
+                    *cell = grid.cell_number(&c) as u32;
+                    None
                 }
-                push_back(particles, grid, p, clock.dt);
-                notices.push(format!(
-                    "particle {} left the grid at step {} (t = {:e}); pushed back into its cell ({} of {} allowed)",
-                    p + 1,
-                    clock.step,
-                    clock.time,
-                    *left_grid,
-                    leave_limit
-                ));
-            }
+                None => Some(p),
+            },
+        )
+        .collect();
+    for p in left {
+        *left_grid += 1;
+        if *left_grid > leave_limit {
+            return Err(RunError::LeftGrid {
+                count: *left_grid,
+                limit: leave_limit,
+                particle: p + 1,
+                step: clock.step,
+                time: clock.time,
+            });
         }
+        push_back(particles, grid, p, clock.dt);
+        notices.push(format!(
+            "particle {} left the grid at step {} (t = {:e}); pushed back into its cell ({} of {} allowed)",
+            p + 1,
+            clock.step,
+            clock.time,
+            *left_grid,
+            leave_limit
+        ));
     }
     Ok(())
 }

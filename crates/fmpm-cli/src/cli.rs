@@ -52,7 +52,8 @@ pub struct PlotArgs {
     /// The global archives to plot (*.global).
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
-    /// A column to plot, by its #setName name (e.g. "Kinetic Energy"); repeat for one panel per
+    /// A column to plot, by its #setName name (e.g. "Kinetic Energy"), or columns joined by +
+    /// to plot their sum (e.g. "Kinetic Energy+Strain Energy"); repeat for one panel per
     /// column.
     #[arg(short, long, value_name = "NAME", required = true)]
     pub column: Vec<String>,
@@ -66,6 +67,9 @@ pub struct PlotArgs {
     /// Label of the x axis (the archive does not record its time unit; Legacy units write ms).
     #[arg(long, value_name = "TEXT", default_value = "time")]
     pub x_label: String,
+    /// Label of a panel's y axis, one per --column in order [default: the column].
+    #[arg(long, value_name = "TEXT")]
+    pub y_label: Vec<String>,
     /// Logarithmic y axes (values <= 0 are left out).
     #[arg(long)]
     pub log_y: bool,

@@ -27,6 +27,14 @@ pub fn plot(args: &PlotArgs) -> Result<(), Failure> {
             if args.files.len() == 1 { "" } else { "s" }
         )));
     }
+    if args.y_label.len() > args.column.len() {
+        return Err(Failure::Input(anyhow!(
+            "{} --y-label values for {} column{}; give at most one per --column",
+            args.y_label.len(),
+            args.column.len(),
+            if args.column.len() == 1 { "" } else { "s" }
+        )));
+    }
     let tables = args
         .files
         .iter()
@@ -48,9 +56,9 @@ pub fn plot(args: &PlotArgs) -> Result<(), Failure> {
     figure.title = args.title.clone();
     figure.x_label = args.x_label.clone();
     figure.log_y = args.log_y;
-    for column in &args.column {
+    for (i, column) in args.column.iter().enumerate() {
         let mut panel = Panel {
-            y_label: column.clone(),
+            y_label: args.y_label.get(i).unwrap_or(column).clone(),
             series: Vec::new(),
         };
         for ((table, file), label) in tables.iter().zip(&args.files).zip(&labels) {

@@ -60,7 +60,7 @@ fn plot_writes_a_png_of_the_requested_size_with_lines_and_text() {
         .success();
     let bytes = std::fs::read(&out).unwrap();
     assert_eq!(png_size(&bytes), (900, 700));
-    // A blank white 900 x 700 PNG compresses to a few kB; axes, labels and four lines add
+    // A blank white 900 x 700 PNG compresses to about 3 kB; axes, labels and six lines add
     // tens of kB.
     assert!(bytes.len() > 20_000, "{} bytes: blank?", bytes.len());
 }
@@ -146,7 +146,7 @@ fn plot_of_a_missing_or_empty_file_exits_2() {
 }
 
 #[test]
-fn plot_rejects_more_labels_than_files_and_non_png_output() {
+fn plot_rejects_extra_labels_and_non_png_output() {
     let dir = tempfile::tempdir().unwrap();
     let a = write_global(dir.path(), "a.global", 0.0);
     fmpm()
@@ -157,6 +157,22 @@ fn plot_rejects_more_labels_than_files_and_non_png_output() {
         .assert()
         .code(2)
         .stderr(contains("2 --label values for 1 file"));
+    fmpm()
+        .arg("plot")
+        .arg(&a)
+        .args([
+            "-c",
+            "Kinetic Energy",
+            "--y-label",
+            "a",
+            "--y-label",
+            "b",
+            "-o",
+        ])
+        .arg(dir.path().join("x.png"))
+        .assert()
+        .code(2)
+        .stderr(contains("2 --y-label values for 1 column"));
     fmpm()
         .arg("plot")
         .arg(&a)

@@ -2,7 +2,8 @@
 //!
 //! [`GlobalTable`] reads a NairnMPM global archive back: the `#setName` line gives the column
 //! names (quoted, tab-separated, after the `#setName` field), every other `#` line is skipped,
-//! and each data row holds the time and one value per column. [`Figure`] describes an image of
+//! and each data row holds the time and one value per column; a column request may also join
+//! columns with `+` to plot their sum (`Kinetic Energy+Strain Energy`, the total energy). [`Figure`] describes an image of
 //! one or more [`Panel`]s stacked vertically, each with one line per [`Series`], and
 //! [`Figure::render_png`] draws it with `plotters` and the embedded DejaVu Sans font, so no
 //! system font is needed.
@@ -166,17 +167,46 @@ impl GlobalTable {
         }
     }
 
-    /// (time, value) for every row of a column, or `None` when the column is not there.
-    pub fn series(&self, name: &str) -> Option<Vec<(f64, f64)>> {
-        let i = self.column_index(name)?;
-        Some(self.rows.iter().map(|r| (r[0], r[i + 1])).collect())
+    /// The columns a request names: one column ([`column_index`](Self::column_index)), or, for
+    /// a name that is no column but joins columns with `+` (`Kinetic Energy+Strain Energy`),
+    /// those columns. The error is the (first) name that is not there.
+    pub fn resolve(&self, name: &str) -> Result<Vec<usize>, String> {
+        if let Some(i) = self.column_index(name) {
+            return Ok(vec![i]);
+        }
+        if !name.contains('+') {
+            return Err(name.trim().to_string());
+        }
+        name.split('+')
+            .map(|part| {
+                self.column_index(part)
+                    .ok_or_else(|| part.trim().to_string())
+            })
+            .collect()
     }
 
-    /// Like [`series`](Self::series), with an error that lists the columns the file has.
+    /// (time, value) for every row of a column (or the sum of columns joined by `+`), or
+    /// `None` when a column is not there.
+    pub fn series(&self, name: &str) -> Option<Vec<(f64, f64)>> {
+        let columns = self.resolve(name).ok()?;
+        Some(
+            self.rows
+                .iter()
+                .map(|r| (r[0], columns.iter().map(|&i| r[i + 1]).sum()))
+                .collect(),
+        )
+    }
+
+    /// Like [`series`](Self::series), with an error that names the missing column and lists
+    /// the columns the file has.
     pub fn series_or_error(&self, name: &str, path: &Path) -> Result<Vec<(f64, f64)>, PlotError> {
-        self.series(name).ok_or_else(|| PlotError::MissingColumn {
+        let missing = match self.resolve(name) {
+            Ok(_) => return Ok(self.series(name).expect("resolved")),
+            Err(m) => m,
+        };
+        Err(PlotError::MissingColumn {
             path: path.to_path_buf(),
-            column: name.to_string(),
+            column: missing,
             available: self.names.clone(),
         })
     }
@@ -380,16 +410,47 @@ impl Figure {
         };
         let areas = body.split_evenly((self.panels.len(), 1));
         let x_range = self.x_range();
+        // Legends go inside their plots where they fit; when one does not, every panel's
+        // legend goes in a column to the right, so that the plots stay aligned.
+        let mut places: Vec<Option<_>> = Vec::with_capacity(self.panels.len());
+        let mut sizes = Vec::with_capacity(self.panels.len());
+        for (i, (panel, area)) in self.panels.iter().zip(&areas).enumerate() {
+            let layout = PanelLayout::new(font, i + 1 == self.panels.len());
+            let size = legend_size(panel, font);
+            let (pw, ph) = layout.plot_size(area.dim_in_pixel());
+            let frac = ((size.0 / pw).min(1.0), (size.1 / ph).min(1.0));
+            places.push(place_legend(
+                panel,
+                x_range,
+                y_range(panel, self.log_y),
+                self.log_y,
+                frac,
+            ));
+            sizes.push(size);
+        }
+        let outside = places.iter().any(Option::is_none);
+        let column = if outside {
+            sizes.iter().map(|s| s.0).fold(0.0, f64::max) + font * 0.5
+        } else {
+            0.0
+        };
         for (i, (panel, area)) in self.panels.iter().zip(&areas).enumerate() {
             let bottom = i + 1 == self.panels.len();
-            let layout = PanelLayout::new(font, bottom);
-            let frac = layout.legend_fraction(panel, font, area.dim_in_pixel());
-            let (legend, (lo, hi)) =
-                place_legend(panel, x_range, y_range(panel, self.log_y), self.log_y, frac);
+            let (chart_area, legend_area) = if outside {
+                let (w, _) = area.dim_in_pixel();
+                let (a, b) = area.split_horizontally((f64::from(w) - column).max(1.0) as i32);
+                (a, Some(b))
+            } else {
+                (area.clone(), None)
+            };
+            let (inside, (lo, hi)) = match (outside, places[i].take()) {
+                (false, Some((pos, y))) => (Some(pos), y),
+                _ => (None, y_range(panel, self.log_y)),
+            };
             let result = if self.log_y {
                 let spec = (lo..hi).log_scale();
                 draw_panel(
-                    area,
+                    &chart_area,
                     panel,
                     x_range,
                     spec,
@@ -397,11 +458,11 @@ impl Figure {
                     self,
                     bottom,
                     font,
-                    legend,
+                    inside,
                 )
             } else {
                 draw_panel(
-                    area,
+                    &chart_area,
                     panel,
                     x_range,
                     lo..hi,
@@ -409,10 +470,14 @@ impl Figure {
                     self,
                     bottom,
                     font,
-                    legend,
+                    inside,
                 )
             };
             result.map_err(|e| render(&e))?;
+            if let Some(legend_area) = legend_area {
+                let top = PanelLayout::new(font, bottom).margin;
+                draw_legend(&legend_area, panel, font, top, sizes[i]).map_err(|e| render(&e))?;
+            }
         }
         root.present().map_err(|e| render(&e))?;
         Ok(())
@@ -606,19 +671,23 @@ fn legend_corner(
     best
 }
 
-/// Where the legend goes, and the y range that leaves room for it: the emptiest corner when one
-/// is free of lines, else the top right with the y range raised above the lines by the legend's
-/// height. `frac` is the legend's size as a fraction of the plot's.
+/// Where the legend goes inside the plot, and the y range that leaves room for it: the
+/// emptiest corner when one is free of lines, else the top right with the y range raised above
+/// the lines by the legend's height; `None` when the legend would take more than 40 % of the
+/// plot's height or half its width. `frac` is the legend's size as a fraction of the plot's.
 fn place_legend(
     panel: &Panel,
     x: (f64, f64),
     y: (f64, f64),
     log: bool,
     frac: (f64, f64),
-) -> (SeriesLabelPosition, (f64, f64)) {
+) -> Option<(SeriesLabelPosition, (f64, f64))> {
     let (pos, hits) = legend_corner(panel, x, y, log, frac);
-    if hits == 0 || frac.1 >= 0.6 {
-        return (pos, y);
+    if hits == 0 {
+        return Some((pos, y));
+    }
+    if frac.1 > 0.4 || frac.0 > 0.5 {
+        return None;
     }
     // The lines keep the lower 1 - h (less a small gap) of the plot.
     let keep = 1.0 - frac.1 - 0.03;
@@ -627,7 +696,99 @@ fn place_legend(
     } else {
         y.0 + (y.1 - y.0) / keep
     };
-    (SeriesLabelPosition::UpperRight, (y.0, hi))
+    Some((SeriesLabelPosition::UpperRight, (y.0, hi)))
+}
+
+/// `text` at `size` pixels, or smaller (down to 60 %), or cut short with "…", to be at most
+/// `max` pixels wide: the text and its size.
+fn fit_text(text: &str, size: f64, max: f64) -> (String, f64) {
+    let width = |t: &str, s: f64| {
+        ("sans-serif", s)
+            .into_font()
+            .box_size(t)
+            .map_or(t.chars().count() as f64 * s * 0.55, |b| f64::from(b.0))
+    };
+    let w = width(text, size);
+    if w <= max {
+        return (text.to_string(), size);
+    }
+    let smaller = (size * max / w).max(size * 0.6);
+    if width(text, smaller) <= max {
+        return (text.to_string(), smaller);
+    }
+    let mut t = text.to_string();
+    loop {
+        t.pop();
+        let kept = t.trim_end();
+        let cut = format!("{kept}…");
+        if kept.is_empty() || width(&cut, smaller) <= max {
+            return (cut, smaller);
+        }
+    }
+}
+
+/// The legend font.
+fn legend_font(font: f64) -> FontDesc<'static> {
+    ("sans-serif", font * 0.9).into_font()
+}
+
+/// The legend box of a panel in pixels: a sample line, then the label, for every series.
+fn legend_size(panel: &Panel, font: f64) -> (f64, f64) {
+    let style = legend_font(font);
+    let text = panel
+        .series
+        .iter()
+        .map(|s| {
+            style
+                .box_size(&s.label)
+                .map_or(s.label.chars().count() as f64 * font * 0.55, |b| {
+                    f64::from(b.0)
+                })
+        })
+        .fold(0.0, f64::max);
+    let width = text + font * (1.6 + 0.5 + 2.0 * 0.6);
+    let height = panel.series.len() as f64 * font * 1.25 + font * 1.2;
+    (width, height)
+}
+
+/// Draws a legend box of `size` pixels at the top left of `area`, `top` pixels down.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    panel: &Panel,
+    font: f64,
+    top: f64,
+    size: (f64, f64),
+) -> Result<(), String> {
+    let err = |e: &dyn fmt::Display| e.to_string();
+    let pad = font * 0.6;
+    let (x0, y0) = (0, top as i32);
+    area.draw(&Rectangle::new(
+        [(x0, y0), (x0 + size.0 as i32, y0 + size.1 as i32)],
+        BLACK.mix(0.4).stroke_width(1),
+    ))
+    .map_err(|e| err(&e))?;
+    let style = TextStyle::from(legend_font(font)).pos(plotters::style::text_anchor::Pos::new(
+        plotters::style::text_anchor::HPos::Left,
+        plotters::style::text_anchor::VPos::Center,
+    ));
+    for (i, s) in panel.series.iter().enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        let y = y0 + (pad + (i as f64 + 0.5) * font * 1.25) as i32;
+        let x = x0 + pad as i32;
+        let line = (font * 1.6) as i32;
+        area.draw(&PathElement::new(
+            vec![(x, y), (x + line, y)],
+            color.stroke_width(3),
+        ))
+        .map_err(|e| err(&e))?;
+        area.draw(&Text::new(
+            s.label.clone(),
+            (x + line + (font * 0.5) as i32, y),
+            style.clone(),
+        ))
+        .map_err(|e| err(&e))?;
+    }
+    Ok(())
 }
 
 /// Pixel sizes around one panel's plot.
@@ -655,20 +816,6 @@ impl PanelLayout {
             (f64::from(h) - 2.0 * self.margin - self.x_label_area).max(1.0),
         )
     }
-
-    /// The legend box of a panel as a fraction of the plot's width and height.
-    fn legend_fraction(&self, panel: &Panel, font: f64, area: (u32, u32)) -> (f64, f64) {
-        let (pw, ph) = self.plot_size(area);
-        let chars = panel
-            .series
-            .iter()
-            .map(|s| s.label.chars().count())
-            .max()
-            .unwrap_or(0) as f64;
-        let width = chars * font * 0.9 * 0.62 + font * 4.0;
-        let height = panel.series.len() as f64 * font * 1.25 + font * 1.6;
-        ((width / pw).min(1.0), (height / ph).min(1.0))
-    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -681,7 +828,7 @@ fn draw_panel<DB, Y>(
     figure: &Figure,
     bottom: bool,
     font: f64,
-    legend: SeriesLabelPosition,
+    legend: Option<SeriesLabelPosition>,
 ) -> Result<(), String>
 where
     DB: DrawingBackend,
@@ -698,6 +845,8 @@ where
         .y_label_area_size(layout.y_label_area as u32)
         .build_cartesian_2d(x.0..x.1, y_spec)
         .map_err(|e| err(&e))?;
+    let (_, plot_h) = layout.plot_size(area.dim_in_pixel());
+    let (y_desc, desc_size) = fit_text(&panel.y_label, font, plot_h);
     let x_fmt = |v: &f64| tick_label(*v, x.0, x.1, false);
     let y_fmt = |v: &f64| tick_label(*v, y.0, y.1, log);
     // About one y label per 1.8 lines of text and one x label per 8 characters.
@@ -709,13 +858,15 @@ where
         .x_labels(x_labels)
         .y_labels(y_labels)
         .y_label_formatter(&y_fmt)
-        .y_desc(panel.y_label.as_str())
+        .y_desc(y_desc)
         .label_style(("sans-serif", font * 0.9))
-        .axis_desc_style(("sans-serif", font))
+        .axis_desc_style(("sans-serif", desc_size))
         .light_line_style(WHITE.mix(0.0))
         .bold_line_style(BLACK.mix(0.12));
     if bottom {
-        mesh.x_desc(figure.x_label.as_str());
+        let (plot_w, _) = layout.plot_size(area.dim_in_pixel());
+        let (x_desc, _) = fit_text(&figure.x_label, font, plot_w);
+        mesh.x_desc(x_desc);
     }
     mesh.draw().map_err(|e| err(&e))?;
     for (i, s) in panel.series.iter().enumerate() {
@@ -739,11 +890,11 @@ where
             }
         }
     }
-    if panel.series.iter().any(|s| !s.label.is_empty()) {
+    if let Some(legend) = legend {
         chart
             .configure_series_labels()
             .position(legend)
-            .label_font(("sans-serif", font * 0.9))
+            .label_font(legend_font(font))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.4))
             .margin((font * 0.6) as u32)
@@ -786,6 +937,26 @@ mod tests {
         assert_eq!(both.column_index("a"), Some(0));
         let ambiguous = GlobalTable::parse("#setName\t\"ab\"\t\"AB\"\n0\t1\t2\n").unwrap();
         assert_eq!(ambiguous.column_index("Ab"), None);
+    }
+
+    #[test]
+    fn columns_joined_by_plus_are_summed() {
+        let t = GlobalTable::parse(TWO_DISKS).unwrap();
+        let total = t.series("Kinetic Energy+Strain Energy").unwrap();
+        assert_eq!(total[1], (0.509089, 6.7125e-3 + 1.426247e-34));
+        assert_eq!(
+            t.resolve(" kinetic energy + Strain Energy "),
+            Ok(vec![1, 2])
+        );
+        let e = t
+            .series_or_error("Kinetic Energy+Work Energy", Path::new("r.global"))
+            .unwrap_err();
+        assert!(e
+            .to_string()
+            .starts_with("r.global has no column \"Work Energy\";"));
+        // A column whose name holds a '+' is taken whole.
+        let plus = GlobalTable::parse("#setName\t\"a+b\"\t\"a\"\n0\t1\t2\n").unwrap();
+        assert_eq!(plus.series("a+b").unwrap(), [(0.0, 1.0)]);
     }
 
     #[test]
@@ -852,6 +1023,19 @@ mod tests {
         assert_eq!(tick_label(1e-4, 1e-6, 1e-2, true), "1e-4");
         assert_eq!(tick_label(20.0, 1.0, 100.0, true), "20");
         assert_eq!(significant(0.0123456, 3), "0.0123");
+    }
+
+    #[test]
+    fn long_axis_labels_shrink_then_are_cut() {
+        register_fonts();
+        let (t, size) = fit_text("Kinetic Energy", 16.0, 1000.0);
+        assert_eq!((t.as_str(), size), ("Kinetic Energy", 16.0));
+        let (t, size) = fit_text("Kinetic Energy", 16.0, 80.0);
+        assert_eq!(t, "Kinetic Energy");
+        assert!((9.6..16.0).contains(&size), "{size}");
+        let (t, size) = fit_text("Kinetic Energy+Strain Energy", 16.0, 100.0);
+        assert!(t.ends_with('…') && t.len() < 28, "{t}");
+        assert_eq!(size, 16.0 * 0.6);
     }
 
     #[test]

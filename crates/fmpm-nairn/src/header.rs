@@ -99,7 +99,7 @@ fn read_analysis(ctx: &Ctx, c: Node) -> Result<Analysis> {
         10 => Analysis::PlaneStrain,
         11 => Analysis::PlaneStress,
         12 => Analysis::ThreeD,
-        13 => return Err(ctx.unsupported(c, None, "axisymmetric analysis (13)")),
+        13 => Analysis::Axisymmetric,
         n @ 0..=2 => {
             return Err(ctx.error(
                 c,

@@ -51,7 +51,7 @@
 //!
 //! | XML | model |
 //! |---|---|
-//! | `Header/Analysis` 10, 11, 12 | [`Model::analysis`](fmpm::Model::analysis) (13 and FEA types rejected) |
+//! | `Header/Analysis` 10, 11, 12, 13 | [`Model::analysis`](fmpm::Model::analysis) (FEA types rejected) |
 //! | `Header/Description` | [`Model::description`](fmpm::Model::description) (trimmed) |
 //! | `Header/ConsistentUnits length mass time` | unit factors; [`Model::output_units`](fmpm::Model::output_units) `Consistent("mm-g-s")` (else `Legacy`) |
 //! | `MPMHeader/MaxTime`, `Timing max` | `timing.max_time` |
@@ -91,7 +91,7 @@
 //! | `CustomTasks/Schedule name='PeriodicXPIC'` with `Parameter name=` `FMPMOrder` or `XPICOrder` (exactly one ≥ 1), `periodicSteps`, `periodicCFL`, `periodicTime`, `verbose` | [`Model::custom_tasks`](fmpm::Model::custom_tasks) [`CustomTask::PeriodicXpic`](fmpm::model::CustomTask::PeriodicXpic): `update` `Fmpm`/`Xpic { order }`; `schedule` `Steps(n)` if periodicSteps > 0, else `Cfl` if periodicCFL > 0, else `Time` if periodicTime > 0, else an error; `verbose` ≠ 0. Integers are read as C's `%d` ("2.7" → 2, with a warning) |
 //! | PeriodicXPIC `DynamicConverge`, `periodicSteps/Time/CFL` + `Conduction` or `Diffusion#` | validated as numbers, not stored; a warning (transport FMPM takes effect once fmpm has transport) |
 //!
-//! Rejected as "not supported yet" (among others): axisymmetric analyses, CPDI and Finite GIMP,
+//! Rejected as "not supported yet" (among others): CPDI and Finite GIMP,
 //! the removed `PIC` damping attribute and `<XPIC>` (schedule the PeriodicXPIC custom task
 //! instead), every custom task other than PeriodicXPIC, a second PeriodicXPIC task, skewed and
 //! silent BCs, temperature/concentration BCs and fluxes, traction BCs, heat

@@ -134,21 +134,6 @@ fn missing_analysis() {
 }
 
 #[test]
-fn axisymmetric_analysis_is_not_supported_yet() {
-    let xml = Xml {
-        analysis: "13",
-        ..Default::default()
-    };
-    expect_error(
-        &xml,
-        "<Analysis>",
-        "Analysis",
-        None,
-        &["not supported yet: axisymmetric analysis (13)"],
-    );
-}
-
-#[test]
 fn fea_analysis_is_rejected() {
     let xml = Xml {
         analysis: "1",

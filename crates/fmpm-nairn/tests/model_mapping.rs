@@ -332,3 +332,15 @@ fn track_particle_spin_turns_on_velocity_gradient_tracking() {
     let m = Xml::default().mpm("<TrackParticleSpin/>").read().model;
     assert!(m.method.track_velocity_gradient);
 }
+
+#[test]
+fn analysis_13_is_axisymmetric() {
+    let xml = Xml {
+        analysis: "13",
+        ..Default::default()
+    };
+    assert_eq!(
+        xml.read().model.analysis,
+        fmpm::model::Analysis::Axisymmetric
+    );
+}

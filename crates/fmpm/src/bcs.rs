@@ -124,14 +124,16 @@ impl GridBcs {
                 kind: BcKind::SymmetryPlane,
                 id,
             });
-            self.list.push(NodeBc {
-                node: grid.node_number(&b) as u32,
-                axis: a as u8,
-                kind: BcKind::Reflected {
-                    mirror: grid.node_number(&r) as u32,
-                },
-                id,
-            });
+            if plane.reflect {
+                self.list.push(NodeBc {
+                    node: grid.node_number(&b) as u32,
+                    axis: a as u8,
+                    kind: BcKind::Reflected {
+                        mirror: grid.node_number(&r) as u32,
+                    },
+                    id,
+                });
+            }
             self.symmetry_nodes.push((node as u32, a as u8));
         }
     }
@@ -291,6 +293,9 @@ pub struct SymmetryPlane {
     pub index: usize,
     /// True for `symmax` (material on the − side).
     pub is_max: bool,
+    /// Add the reflected BC on the next node outward (false for the axisymmetric r = 0 axis
+    /// with Classic and uGIMP, whose outer nodes never carry particles).
+    pub reflect: bool,
 }
 
 impl SymmetryPlane {
@@ -325,6 +330,7 @@ impl SymmetryPlane {
             axis,
             index: k as usize,
             is_max,
+            reflect: true,
         })
     }
 }

@@ -193,14 +193,22 @@ fn add_body<D: Dim>(
     };
     let slots_per_cell = model.points_per_cell;
     let first = particles.len();
+    let axisymmetric = model.analysis.is_axisymmetric();
     let make = |x: D::Vector, cell: usize| -> NewParticle<D> {
         let v = initial_velocity::<D>(body, D::to3(&x));
+        // Axisymmetric masses are per radian, ρ·(4 l_r l_z)·r0, and the particle's "thickness"
+        // is its initial radius r0 (the body's `thick` does not apply).
+        let (mass, thickness) = if axisymmetric {
+            (rho * (4.0 * half[0] * half[1] * x[0]), x[0])
+        } else {
+            (mass, if D::N == 2 { thickness } else { 1.0 })
+        };
         NewParticle {
             position: x,
             velocity: v,
             mass,
             half_size: half,
-            thickness: if D::N == 2 { thickness } else { 1.0 },
+            thickness,
             material: body.material as u32,
             angle: body.angle,
             cell: cell as u32,

@@ -317,7 +317,7 @@ impl<D: Dim> Simulation<D> {
             correction: vec![D::Vector::default(); loop_len(grid.node_count())],
         };
         let mut sim = Simulation {
-            shapes: ShapeBuffers::new(method.shape, n),
+            shapes: ShapeBuffers::new(method.shape, n, model.analysis.is_axisymmetric()),
             scatter: ScatterPlan::default(),
             particles,
             nodes,
@@ -465,6 +465,14 @@ impl<D: Dim> Simulation<D> {
 
 fn resolve_method(model: &Model) -> Result<Method, ModelError> {
     let m = &model.method;
+    if model.analysis.is_axisymmetric()
+        && !matches!(m.shape, ShapeFunction::Classic | ShapeFunction::UGimp)
+    {
+        return Err(ModelError::Unsupported(format!(
+            "{:?} shape functions are not available for axisymmetric analyses (as in NairnMPM): use Classic or uGIMP",
+            m.shape
+        )));
+    }
     if m.shape == ShapeFunction::Classic
         && matches!(
             m.strain_update,
@@ -509,8 +517,20 @@ fn symmetry_planes<D: Dim>(
     grid: &RegularGrid<D>,
 ) -> Result<Vec<SymmetryPlane>, ModelError> {
     let mut planes = Vec::new();
+    let axis_plane = if model.analysis.is_axisymmetric() {
+        axis_symmetry_plane(grid)?
+    } else {
+        None
+    };
     for (a, axis) in model.grid.axes.iter().enumerate() {
-        if let Some(c) = axis.symmetry_min {
+        if a == 0 {
+            if let Some(plane) = axis_plane {
+                // The implied plane at r = 0 replaces any radial `symmin`.
+                planes.push(plane);
+            } else if let Some(c) = axis.symmetry_min {
+                planes.push(SymmetryPlane::locate(grid, a, c, false)?);
+            }
+        } else if let Some(c) = axis.symmetry_min {
             planes.push(SymmetryPlane::locate(grid, a, c, false)?);
         }
         if let Some(c) = axis.symmetry_max {
@@ -518,6 +538,31 @@ fn symmetry_planes<D: Dim>(
         }
     }
     Ok(planes)
+}
+
+/// The symmetry plane NairnMPM implies at r = 0 when the padded grid reaches the axis: zero
+/// radial velocity on the r = 0 nodes, with no reflected row for Classic and uGIMP
+/// (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §3.2).
+///
+/// NairnMPM ignores every symmetry plane when the padded grid does not reach r = 0; that
+/// silently drops a boundary condition the user asked for, so fmpm keeps the user's planes.
+fn axis_symmetry_plane<D: Dim>(grid: &RegularGrid<D>) -> Result<Option<SymmetryPlane>, ModelError> {
+    let (min, h) = (grid.min[0], grid.h[0]);
+    if min > 0.0 {
+        return Ok(None);
+    }
+    let k = -min / h;
+    if min == 0.0 || (k - k.round()).abs() > 1e-9 * k.max(1.0) {
+        return Err(ModelError::invalid(
+            "Grid Horiz (r)",
+            format!(
+                "an axisymmetric grid that includes the origin needs r = 0 on an interior grid line; the padded grid starts at r = {min} with cells of {h}"
+            ),
+        ));
+    }
+    let mut plane = SymmetryPlane::locate(grid, 0, 0.0, false)?;
+    plane.reflect = false;
+    Ok(Some(plane))
 }
 
 /// Δt = min(TimeStep, C · min_p(Δx_min / c_p)) with the dilatational wave speed

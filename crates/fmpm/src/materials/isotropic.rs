@@ -9,6 +9,9 @@
 //!
 //! where C̃ = C/ρ0 is the plane-strain, plane-stress or 3D isotropic stiffness. The work per unit
 //! mass is w += ½ Σ (σ̃_old + σ̃_new)_k dε_k. F is advanced by F ← (I + Δu)F for output only.
+//! Axisymmetric analyses use the 3D stiffness with the hoop rate Δu_θθ = Δt Σ_i v_r,i (N/r)_ip:
+//! dσ_rr = C11Δu_rr + C12(Δu_zz + Δu_θθ), …, σ_θθ += C12(Δu_rr + Δu_zz) + C11Δu_θθ, with no
+//! rotation term on θθ (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §3.4).
 
 use super::{flatten, mat_mul, PointState};
 use crate::error::ModelError;
@@ -62,7 +65,7 @@ impl IsotropicElastic {
         let lambda = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
         let (c11, c12) = match analysis {
             Analysis::PlaneStress => (e / (1.0 - nu * nu), e * nu / (1.0 - nu * nu)),
-            Analysis::PlaneStrain | Analysis::ThreeD => {
+            Analysis::PlaneStrain | Analysis::ThreeD | Analysis::Axisymmetric => {
                 (e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu)), lambda)
             }
         };
@@ -108,13 +111,15 @@ impl IsotropicElastic {
             *f = mat_mul(&df, f);
             self.update_3d(du, stress, work, &old);
         } else {
-            // F ← (I + Δu)F on the in-plane block; Δu has no out-of-plane terms in 2D.
+            // F ← (I + Δu)F on the in-plane block; in 2D Δu has no out-of-plane shear terms,
+            // and its only out-of-plane normal term is the axisymmetric hoop rate Δu_θθ.
             let (a, b, c, d) = (1.0 + du[0][0], du[0][1], du[1][0], 1.0 + du[1][1]);
             let (f0, f1, f3, f4) = (f[0], f[1], f[3], f[4]);
             f[0] = a * f0 + b * f3;
             f[1] = a * f1 + b * f4;
             f[3] = c * f0 + d * f3;
             f[4] = c * f1 + d * f4;
+            f[8] *= 1.0 + du[2][2];
             self.update_2d(du, stress, &mut f[8], work, &old);
         }
     }
@@ -127,17 +132,22 @@ impl IsotropicElastic {
         work: &mut f64,
         old: &[f64; 6],
     ) {
-        let (dexx, deyy) = (du[0][0], du[1][1]);
+        let (dexx, deyy, dett) = (du[0][0], du[1][1], du[2][2]);
         let dgxy = du[0][1] + du[1][0];
         let dw = du[1][0] - du[0][1];
-        let dsxx = self.c11 * dexx + self.c12 * deyy;
-        let dsyy = self.c12 * dexx + self.c11 * deyy;
+        // Axisymmetry adds the hoop rate to the 3D stiffness; it is zero in planar analyses.
+        let dsxx = self.c11 * dexx + self.c12 * deyy + self.c12 * dett;
+        let dsyy = self.c12 * dexx + self.c11 * deyy + self.c12 * dett;
         let dtau = self.c66 * dgxy;
         s[XX] = old[XX] + dsxx - dw * old[XY];
         s[YY] = old[YY] + dsyy + dw * old[XY];
         s[XY] = old[XY] + dtau + 0.5 * dw * (old[XX] - old[YY]);
         match self.analysis {
             Analysis::PlaneStrain => s[ZZ] = old[ZZ] + self.lambda * (dexx + deyy),
+            Analysis::Axisymmetric => {
+                s[ZZ] = old[ZZ] + self.c12 * (dexx + deyy) + self.c11 * dett;
+                *work += 0.5 * (old[ZZ] + s[ZZ]) * dett;
+            }
             _ => {
                 let dezz = -self.nu / (1.0 - self.nu) * (dexx + deyy);
                 *fzz *= 1.0 + dezz;

@@ -11,6 +11,9 @@ pub enum Analysis {
     PlaneStress,
     /// 3D MPM (12).
     ThreeD,
+    /// Axisymmetric MPM (13): x is r, y is z, the out-of-plane direction is θ; extensive
+    /// quantities are per radian.
+    Axisymmetric,
 }
 
 impl Analysis {
@@ -25,7 +28,13 @@ impl Analysis {
             Analysis::PlaneStrain => "2D Plane Strain MPM Analysis",
             Analysis::PlaneStress => "2D Plane Stress MPM Analysis",
             Analysis::ThreeD => "3D MPM Analysis",
+            Analysis::Axisymmetric => "Axisymmetric MPM Analysis",
         }
+    }
+
+    /// True for axisymmetric analyses.
+    pub fn is_axisymmetric(self) -> bool {
+        self == Analysis::Axisymmetric
     }
 }
 

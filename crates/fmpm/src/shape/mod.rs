@@ -9,6 +9,7 @@
 //!
 //! Later families (CPDI) plug in here: they fill the same buffers from a particle's corners.
 
+mod axisymmetric;
 mod b2gimp;
 mod b2spline;
 mod classic;
@@ -22,7 +23,7 @@ use rayon::prelude::*;
 
 /// Natural coordinates of the four candidate nodes along one axis, relative to the cell, and
 /// their node offsets from the cell's lower node.
-const CANDIDATES: [(f64, isize); 4] = [(-3.0, -1), (-1.0, 0), (1.0, 1), (3.0, 2)];
+pub(crate) const CANDIDATES: [(f64, isize); 4] = [(-3.0, -1), (-1.0, 0), (1.0, 1), (3.0, 2)];
 
 /// 1D weights along one axis for one particle.
 #[derive(Debug, Clone, Copy, Default)]
@@ -39,7 +40,7 @@ pub struct AxisWeights {
 
 impl AxisWeights {
     #[inline(always)]
-    fn push(&mut self, offset: isize, s: f64, ds: f64) {
+    pub(crate) fn push(&mut self, offset: isize, s: f64, ds: f64) {
         self.offset[self.count] = offset;
         self.s[self.count] = s;
         self.ds[self.count] = ds;
@@ -101,11 +102,14 @@ pub struct ShapeBuffers<D: Dim> {
     pub s: Vec<f64>,
     /// G_ip = ∇S_ip, `stride` per particle.
     pub g: Vec<D::Vector>,
+    /// Axisymmetric hoop factor (N/r)_ip, `stride` per particle (empty in other analyses).
+    pub hoop: Vec<f64>,
 }
 
 impl<D: Dim> ShapeBuffers<D> {
-    /// Buffers for `n` particles with shape family `shape`.
-    pub fn new(shape: ShapeFunction, n: usize) -> Self {
+    /// Buffers for `n` particles with shape family `shape`; `axisymmetric` adds the hoop
+    /// factors.
+    pub fn new(shape: ShapeFunction, n: usize, axisymmetric: bool) -> Self {
         let stride = shape.nodes_per_axis().pow(D::N as u32);
         ShapeBuffers {
             stride,
@@ -113,7 +117,19 @@ impl<D: Dim> ShapeBuffers<D> {
             node: vec![0; n * stride],
             s: vec![0.0; n * stride],
             g: vec![D::Vector::default(); n * stride],
+            hoop: if axisymmetric {
+                vec![0.0; n * stride]
+            } else {
+                Vec::new()
+            },
         }
+    }
+
+    /// The hoop factors (N/r)_ip of particle `p` (axisymmetric analyses only).
+    #[inline(always)]
+    pub fn hoop_of(&self, p: usize) -> &[f64] {
+        let start = p * self.stride;
+        &self.hoop[start..start + self.count[p] as usize]
     }
 
     /// The included nodes of particle `p` with their S and G.
@@ -137,22 +153,39 @@ impl<D: Dim> ShapeBuffers<D> {
         particles: &ParticleSet<D>,
     ) {
         let stride = self.stride;
-        self.count
+        let domain = |p: usize| ParticleDomain {
+            position: &particles.position[p],
+            cell: particles.cell[p] as usize,
+            half_size: &particles.half_size[p],
+            def_grad: &particles.def_grad[p],
+        };
+        let parts = self
+            .count
             .par_iter_mut()
             .zip(self.node.par_chunks_mut(stride))
             .zip(self.s.par_chunks_mut(stride))
             .zip(self.g.par_chunks_mut(stride))
             .enumerate()
-            .with_min_len(256)
-            .for_each(|(p, (((count, nodes), s), g))| {
-                let domain = ParticleDomain {
-                    position: &particles.position[p],
-                    cell: particles.cell[p] as usize,
-                    half_size: &particles.half_size[p],
-                    def_grad: &particles.def_grad[p],
-                };
-                *count = particle_shape::<D>(shape, grid, &domain, nodes, s, g) as u16;
+            .with_min_len(256);
+        if self.hoop.is_empty() {
+            parts.for_each(|(p, (((count, nodes), s), g))| {
+                *count = particle_shape::<D>(shape, grid, &domain(p), nodes, s, g) as u16;
             });
+        } else {
+            parts.zip(self.hoop.par_chunks_mut(stride)).for_each(
+                |((p, (((count, nodes), s), g)), hoop)| {
+                    *count = axisymmetric::particle_shape::<D>(
+                        shape,
+                        grid,
+                        &domain(p),
+                        nodes,
+                        s,
+                        g,
+                        hoop,
+                    ) as u16;
+                },
+            );
+        }
     }
 }
 

@@ -1,7 +1,8 @@
 //! "Extrapolate Grid Forces": f_i = Σ_p [−m_p σ̃_p·G_ip + S_ip F_p].
 //!
 //! σ̃ is the specific stress (σ/ρ0; specific Kirchhoff for hyperelastic materials), so m_p σ̃ =
-//! V_p σ. In 2D only the in-plane components enter.
+//! V_p σ. In 2D only the in-plane components enter; axisymmetric analyses add the hoop force
+//! −m_p σ̃_θθ (N/r)_ip to the radial component.
 
 use crate::dim::Dim;
 use crate::grid::NodalFields;
@@ -19,17 +20,22 @@ pub fn extrapolate_grid_forces<D: Dim>(
     nodes: &mut NodalFields<D>,
 ) {
     let force = Disjoint::new(&mut nodes.force);
+    let axisymmetric = !shapes.hoop.is_empty();
     plan.for_each(|p| {
         let (node, s, g) = shapes.of(p);
         let m = particles.mass[p];
         let sig = &particles.stress[p];
         let fp = particles.external_force[p];
-        for ((&i, &s_ip), g_ip) in node.iter().zip(s).zip(g) {
+        for (k, ((&i, &s_ip), g_ip)) in node.iter().zip(s).zip(g).enumerate() {
             // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
             let f = unsafe { force.get(i as usize) };
             if D::N == 2 {
                 f[0] += -m * (sig[XX] * g_ip[0] + sig[XY] * g_ip[1]) + s_ip * fp[0];
                 f[1] += -m * (sig[XY] * g_ip[0] + sig[YY] * g_ip[1]) + s_ip * fp[1];
+                if axisymmetric {
+                    // Hoop force −m σ̃_θθ (N/r)_ip on the radial component.
+                    f[0] -= m * sig[ZZ] * shapes.hoop[p * shapes.stride + k];
+                }
             } else {
                 let z = 2 % D::N;
                 f[0] +=

@@ -116,6 +116,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
             grid,
             nodes,
             damping,
+            m.analysis,
             left_grid,
             *leave_limit,
             notices,

@@ -11,6 +11,7 @@ use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
 use crate::grid::RegularGrid;
+use crate::model::Analysis;
 use crate::particles::ParticleSet;
 use crate::simulation::Clock;
 use rayon::prelude::*;
@@ -23,12 +24,15 @@ pub fn reset_elements<D: Dim>(
     grid: &RegularGrid<D>,
     nodes: &NodalFields<D>,
     damping: &mut DampingState,
+    analysis: Analysis,
     left_grid: &mut usize,
     leave_limit: usize,
     notices: &mut Vec<String>,
     clock: &Clock,
 ) -> Result<(), RunError> {
     damping.update_feedback(nodes, clock.time, clock.dt);
+    // In axisymmetry a particle at r ≤ 0 has left the grid too.
+    let axisymmetric = analysis.is_axisymmetric();
     // New cells in parallel; particles that left keep their old cell and are handled below,
     // in particle order.
     let left: Vec<usize> = particles
@@ -37,15 +41,18 @@ pub fn reset_elements<D: Dim>(
         .zip(particles.position.par_iter())
         .enumerate()
         .with_min_len(1024)
-        .filter_map(
-            |(p, (cell, x))| match grid.cell_of(x).filter(|c| !grid.is_edge_cell(c)) {
+        .filter_map(|(p, (cell, x))| {
+            match grid
+                .cell_of(x)
+                .filter(|c| !grid.is_edge_cell(c) && !(axisymmetric && x[0] <= 0.0))
+            {
                 Some(c) => {
                     *cell = grid.cell_number(&c) as u32;
                     None
                 }
                 None => Some(p),
-            },
-        )
+            }
+        })
         .collect();
     for p in left {
         *left_grid += 1;

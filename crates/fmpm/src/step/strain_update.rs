@@ -40,6 +40,7 @@ pub(crate) fn strain_update<D: Dim>(
         work_energy,
         ..
     } = particles;
+    let axisymmetric = !shapes.hoop.is_empty();
     (
         stress.par_iter_mut(),
         pressure.par_iter_mut(),
@@ -60,6 +61,12 @@ pub(crate) fn strain_update<D: Dim>(
                     for c in 0..D::N {
                         du[a][c] += v[a] * g_ip[c];
                     }
+                }
+            }
+            if axisymmetric {
+                // Hoop rate Σ_i v_r,i (N/r)_ip.
+                for (&i, hoop) in node.iter().zip(shapes.hoop_of(p)) {
+                    du[2][2] += velocity[i as usize][0] * hoop;
                 }
             }
             for row in du.iter_mut() {

@@ -74,6 +74,9 @@
 //! | `MPMHeader/LeaveLimit` | [`Model::leave_limit`](fmpm::Model::leave_limit) `Count` |
 //! | `Mesh/Grid xmin..zmax thickness units` | [`Model::grid`](fmpm::Model::grid) axes (reversed limits swapped) and `thickness` (default 1; ignored in 3D) |
 //! | `Grid/Horiz`, `Vert`, `Depth` `nx/ny/nz` or `cellsize`, `symmin`, `symmax` | `AxisSpec::cells` `Count`/`Size`, `symmetry_min`, `symmetry_max` |
+//! | `Grid/AreaOfInterest x1 x2 nx y1 y2 ny [z1 z2 nz]` (in the Grid's `units`; one or more make the grid tartan) | [`GridSpec::areas`](fmpm::model::GridSpec::areas) ([`AreaOfInterest`](fmpm::model::AreaOfInterest) of one [`AoiRange`](fmpm::model::AoiRange) per axis); the Grid limits become the object limits and `nx/ny/nz`/`cellsize` on the axes are ignored (a warning) |
+//! | `Horiz rx`, `Vert ry`, `Depth rz`; `style` 0/1 | `AxisSpec::ratio` (none or ≤ 1: golden ratio on x, x's ratio on y and z), `AxisSpec::style` [`CellGrowth`](fmpm::model::CellGrowth) `Geometric`/`Linear` (none: geometric on x, x's style on y and z); used only on a tartan grid |
+//! | `Grid/Border xmin xmax ymin ymax [zmin zmax]` (integers ≥ 0) | [`GridSpec::border`](fmpm::model::GridSpec::border) (default 1 per side; ignored with a warning on a regular grid) |
 //! | `MaterialPoints/Body mat matname angle thick vx vy vz temp` | `MaterialRegion::Body`: `material` (0-based; `matname` wins), `angle`, `thickness`, `velocity`, `temperature` |
 //! | `Body/vel0X`, `vel0Y`, `vel0Z` (functions of x, y, z) | `Body::velocity_functions` |
 //! | `Body/MatlPtsPerElement` | `Body::points_per_cell` (when it differs from the model's) |
@@ -95,7 +98,7 @@
 //! the removed `PIC` damping attribute and `<XPIC>` (schedule the PeriodicXPIC custom task
 //! instead), every custom task other than PeriodicXPIC, a second PeriodicXPIC task, skewed and
 //! silent BCs, temperature/concentration BCs and fluxes, traction BCs, heat
-//! conduction (`<Thermal>`), diffusion, cracks, multimaterial mode, tartan and explicit meshes,
+//! conduction (`<Thermal>`), diffusion, cracks, multimaterial mode, explicit meshes,
 //! material types other than 1 and 8, rotated and image bodies.
 
 #![warn(missing_docs)]

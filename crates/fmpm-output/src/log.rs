@@ -184,7 +184,31 @@ pub fn setup_text<D: Dim>(model: &Model, sim: &Simulation<D>, ctx: &RunContext) 
 
     let grid = &sim.grid;
     let _ = writeln!(w, "\n***** 3. GRID\n");
+    if grid.is_tartan() {
+        let _ = writeln!(
+            w,
+            "Structured orthogonal grid with variable element sizes ({} areas of interest)",
+            model.grid.areas.len()
+        );
+    }
     for a in 0..D::N {
+        if grid.is_tartan() {
+            let sizes: Vec<f64> = grid.axis_nodes[a].windows(2).map(|w| w[1] - w[0]).collect();
+            let largest = sizes.iter().cloned().fold(0.0, f64::max);
+            let _ = writeln!(
+                w,
+                "{}: padded {} to {}, object {} to {}, cell sizes {} to {}, {} cells",
+                axis_name(a),
+                u(grid.min[a], l.length),
+                u(grid.max[a], l.length),
+                u(grid.user_min[a], l.length),
+                u(grid.user_max[a], l.length),
+                u(grid.h[a], l.length),
+                u(largest, l.length),
+                grid.cells[a]
+            );
+            continue;
+        }
         let _ = writeln!(
             w,
             "{}: padded {} to {}, as given {} to {}, cell size {}, {} cells",

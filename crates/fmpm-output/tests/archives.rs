@@ -22,13 +22,7 @@ fn block_model(analysis: Analysis, units: OutputUnits) -> Model {
     if three_d {
         axes.push(AxisSpec::with_cell_size(-2.0, 2.0, 1.0));
     }
-    let mut model = Model::new(
-        analysis,
-        GridSpec {
-            axes,
-            thickness: 1.0,
-        },
-    );
+    let mut model = Model::new(analysis, GridSpec::regular(axes, 1.0));
     model.description = "block at constant velocity".into();
     model
         .materials

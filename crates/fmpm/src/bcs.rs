@@ -5,7 +5,10 @@
 //! direction add their velocities. A BC acts only on an active node. Symmetry planes give, for
 //! each node on the plane, a zero-velocity BC ("A", which also zeroes the normal component of
 //! the saved momentum copy) followed by a reflected BC on the next node outward ("B"), whose
-//! velocity mirrors the node one line inward: v_B = −(p_R·n)/m_R.
+//! velocity mirrors the node one line inward: v_B = v0 + r(v0 − v_R) with v0 = 0 and
+//! v_R = (p_R·n)/m_R, so v_B = −r v_R. The ratio r = h_out/h_in of the two cells beside the
+//! plane is 1 on a regular grid and at the object limits of a tartan grid, where the border
+//! copies the edge cell (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §2.9).
 
 use crate::dim::Dim;
 use crate::error::ModelError;
@@ -24,6 +27,8 @@ pub enum BcKind {
     Reflected {
         /// The inward node R.
         mirror: u32,
+        /// r = h_out/h_in, the outward cell's size over the inward one's (1 on a regular grid).
+        ratio: f64,
     },
 }
 
@@ -109,6 +114,12 @@ impl GridBcs {
             (plane.index - 1, plane.index + 1)
         };
         let id = -10 * (a as i32 + 1) - plane.is_max as i32;
+        let xs = &grid.axis_nodes[a];
+        let ratio = if grid.is_tartan() {
+            (xs[outward] - xs[plane.index]).abs() / (xs[plane.index] - xs[inward]).abs()
+        } else {
+            1.0
+        };
         for node in 0..grid.node_count() {
             let idx = grid.node_indices(node);
             if idx[a] != plane.index {
@@ -129,6 +140,7 @@ impl GridBcs {
                 axis: a as u8,
                 kind: BcKind::Reflected {
                     mirror: grid.node_number(&r) as u32,
+                    ratio,
                 },
                 id,
             });
@@ -159,10 +171,10 @@ impl GridBcs {
     fn velocity<D: Dim>(&self, k: usize, nodes: &NodalFields<D>) -> Option<f64> {
         let bc = &self.list[k];
         match bc.kind {
-            BcKind::Reflected { mirror } => {
+            BcKind::Reflected { mirror, ratio } => {
                 let m = nodes.mass[mirror as usize];
                 Some(if m != 0.0 {
-                    -nodes.momentum[mirror as usize][bc.axis as usize] / m
+                    ratio * (-nodes.momentum[mirror as usize][bc.axis as usize] / m)
                 } else {
                     0.0
                 })
@@ -294,7 +306,9 @@ pub struct SymmetryPlane {
 }
 
 impl SymmetryPlane {
-    /// Locates a plane at coordinate `c`; it must be on an interior grid line.
+    /// Locates a plane at coordinate `c`; it must be on a grid line that is not the outermost
+    /// padded one: within 0.001·h of a line on a regular grid, within 0.001 × the smallest cell
+    /// on a tartan grid (spec §2.9).
     pub fn locate<D: Dim>(
         grid: &RegularGrid<D>,
         axis: usize,
@@ -307,8 +321,21 @@ impl SymmetryPlane {
             NAMES[axis],
             if is_max { "symmax" } else { "symmin" }
         );
-        let u = (c - grid.min[axis]) / grid.h[axis];
-        let k = u.round();
+        let (u, k) = if grid.is_tartan() {
+            // The nearest node line, in units of the smallest cell.
+            let xs = &grid.axis_nodes[axis];
+            let i = xs.partition_point(|&x| x < c).min(xs.len() - 1);
+            let nearest = if i > 0 && (c - xs[i - 1]).abs() < (xs[i] - c).abs() {
+                i - 1
+            } else {
+                i
+            };
+            let h = grid.min_cell_size();
+            (nearest as f64 + (c - xs[nearest]) / h, nearest as f64)
+        } else {
+            let u = (c - grid.min[axis]) / grid.h[axis];
+            (u, u.round())
+        };
         if (u - k).abs() > 0.001 {
             return Err(ModelError::invalid(
                 what,

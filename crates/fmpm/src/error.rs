@@ -57,6 +57,19 @@ pub enum RunError {
         /// Time at the start of the step.
         time: f64,
     },
+    /// On a tartan grid a particle moved into a cell that is narrower than the particle, or
+    /// next to one (NairnMPM: "Particle too large for Tartan GIMP shape functions").
+    #[error("particle {particle} is too large for tartan GIMP shape functions at step {step} (t = {time:e}): it moved into cell {cell}, and a particle may be no wider than its cell or either neighbour; use smaller growth ratios or more particles per cell")]
+    ParticleTooLarge {
+        /// 1-based particle number.
+        particle: usize,
+        /// 1-based cell number it moved into.
+        cell: usize,
+        /// Step number.
+        step: u64,
+        /// Time at the start of the step.
+        time: f64,
+    },
     /// An archive could not be written.
     #[error("archive: {0}")]
     Archive(String),

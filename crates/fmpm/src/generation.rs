@@ -7,6 +7,12 @@
 //! slots without creating particles. Except with Classic shape functions, border cells start
 //! filled. Positions are the bilinear (trilinear) interpolation of the cell's node coordinates,
 //! summed in node order, which makes points on shape boundaries agree with NairnMPM exactly.
+//!
+//! A particle's half-size is l_a = ½(1/n)h_a of its creation cell, and its mass
+//! ρ·4 l_x l_y·thickness (3D: ρ·8 l_x l_y l_z). On a tartan grid (spec
+//! `nairnmpm-behaviour-cpdi-axisym-tartan.md` §2.4) cells differ, so a body spanning unequal
+//! cells gets particles of different sizes and masses; the physical half-size then stays
+//! constant as the particle moves (§2.6).
 
 use crate::dim::Dim;
 use crate::error::ModelError;
@@ -52,7 +58,6 @@ fn isoparametric_position<D: Dim>(
     cell: &D::Index,
     xi: [f64; 3],
 ) -> D::Vector {
-    let origin = grid.cell_origin(cell);
     let mut x = D::Vector::default();
     for corner in corner_signs(D::N) {
         let n = if D::N == 2 {
@@ -64,11 +69,7 @@ fn isoparametric_position<D: Dim>(
                 * (1.0 + corner[2] * xi[2])
         };
         for a in 0..D::N {
-            let node_x = if corner[a] > 0.0 {
-                grid.min[a] + (cell[a] + 1) as f64 * grid.h[a]
-            } else {
-                origin[a]
-            };
+            let node_x = grid.axis_nodes[a][cell[a] + usize::from(corner[a] > 0.0)];
             x[a] += n * node_x;
         }
     }
@@ -182,18 +183,19 @@ fn add_body<D: Dim>(
     })?;
     let rho = material.density();
     let thickness = body.thickness.unwrap_or(model.grid.thickness);
-    let mut half = D::Vector::default();
-    for a in 0..D::N {
-        half[a] = 0.5 * (1.0 / n as f64) * grid.h[a];
-    }
-    let mass = if D::N == 2 {
-        rho * (4.0 * half[0] * half[1] * thickness)
-    } else {
-        rho * (8.0 * half[0] * half[1] * half[2])
-    };
     let slots_per_cell = model.points_per_cell;
     let first = particles.len();
     let make = |x: D::Vector, cell: usize| -> NewParticle<D> {
+        let idx = grid.cell_indices(cell);
+        let mut half = D::Vector::default();
+        for a in 0..D::N {
+            half[a] = 0.5 * (1.0 / n as f64) * grid.cell_size(a, idx[a]);
+        }
+        let mass = if D::N == 2 {
+            rho * (4.0 * half[0] * half[1] * thickness)
+        } else {
+            rho * (8.0 * half[0] * half[1] * half[2])
+        };
         let v = initial_velocity::<D>(body, D::to3(&x));
         NewParticle {
             position: x,

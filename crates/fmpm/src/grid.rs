@@ -1,26 +1,39 @@
-//! The regular background grid with NairnMPM's one-cell border, and its nodal fields.
+//! The structured orthogonal background grid, regular or tartan, and its nodal fields.
 //!
-//! Spec: `nairnmpm-behaviour.md` §2. Per axis, a `cellsize` rounds the maximum up to a whole cell;
-//! then one extra cell is always added on each side. Nodes and cells are numbered with x fastest
-//! (0-based here; archives add 1). Cells in the border ring are "edge" cells: a particle that
-//! enters one has left the grid.
+//! **Regular grid** (spec `nairnmpm-behaviour.md` §2): per axis, a `cellsize` rounds the maximum
+//! up to a whole cell; then one extra cell is always added on each side, and node i sits at
+//! x_i = min + i·h. **Tartan grid** (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §2, built in
+//! [`tartan`]): per axis, equal cells inside areas of interest and growing cells between and
+//! outside them, then the border and the one padding cell; node coordinates are stored per axis.
+//!
+//! Nodes and cells are numbered with x fastest (0-based here; archives add 1). Cells in the
+//! outermost ring are "edge" cells: a particle that enters one has left the grid. The cell of a
+//! point is half-open, x_i ≤ x < x_{i+1}, the last cell also taking its upper node: by C
+//! truncation of (x − min)/h on a regular grid, by a bucket index on a tartan grid
+//! ([`tartan::AxisLookup`]).
+
+pub mod tartan;
 
 use crate::dim::Dim;
 use crate::error::ModelError;
-use crate::model::{AxisCells, GridSpec};
+use crate::model::{AxisCells, CellGrowth, GridSpec};
+use tartan::{AxisInput, AxisLookup, Growth, GOLDEN_RATIO};
 
-/// Geometry of the padded regular grid.
+const NAMES: [&str; 3] = ["Horiz (x)", "Vert (y)", "Depth (z)"];
+
+/// Geometry of the padded grid.
 #[derive(Debug, Clone)]
 pub struct RegularGrid<D: Dim> {
     /// Lower corner of the padded grid.
     pub min: D::Vector,
     /// Upper corner of the padded grid.
     pub max: D::Vector,
-    /// Cell size per axis (length).
+    /// Cell size per axis (length); on a tartan grid the smallest cell on each axis.
     pub h: D::Vector,
     /// Cells per axis, border included.
     pub cells: D::Index,
-    /// Lower corner the user gave (before padding); `min`/`max` keywords refer to it.
+    /// Lower corner the user gave (before padding); `min`/`max` keywords refer to it. On a
+    /// tartan grid: the object limits.
     pub user_min: D::Vector,
     /// Upper corner the user gave, after rounding to whole cells.
     pub user_max: D::Vector,
@@ -28,6 +41,21 @@ pub struct RegularGrid<D: Dim> {
     pub node_stride: D::Index,
     /// Cell stride per axis: 1, Nx, Nx·Ny.
     pub cell_stride: D::Index,
+    /// Node coordinates along each axis (`cells[a] + 1` of them; min + i·h on a regular grid).
+    pub axis_nodes: [Vec<f64>; 3],
+    /// What only a tartan grid has; `None` on a regular grid.
+    pub tartan: Option<TartanAxes>,
+}
+
+/// The parts of a tartan grid a regular grid does not need.
+#[derive(Debug, Clone, Default)]
+pub struct TartanAxes {
+    /// Element lookup per axis.
+    pub lookup: [AxisLookup; 3],
+    /// Divide the z gradient of tartan GIMP by the cell's y size, as NairnMPM 19 does (spec §2.8,
+    /// "3D defect"); false divides by the z size. Set from
+    /// [`MethodOptions::tartan_z_gradient_uses_y_size`](crate::model::MethodOptions).
+    pub z_gradient_uses_y_size: bool,
 }
 
 impl<D: Dim> RegularGrid<D> {
@@ -52,16 +80,36 @@ impl<D: Dim> RegularGrid<D> {
             user_max: Default::default(),
             node_stride: Default::default(),
             cell_stride: Default::default(),
+            axis_nodes: Default::default(),
+            tartan: None,
         };
-        const NAMES: [&str; 3] = ["Horiz (x)", "Vert (y)", "Depth (z)"];
         for (a, axis) in spec.axes.iter().enumerate() {
-            let (min, mut max) = (axis.min, axis.max);
-            if !(max > min) || !min.is_finite() || !max.is_finite() {
+            if !axis.min.is_finite() || !axis.max.is_finite() || axis.max <= axis.min {
                 return Err(ModelError::invalid(
                     format!("Grid {}", NAMES[a]),
-                    format!("limits {min}..{max}: expected min < max"),
+                    format!("limits {}..{}: expected min < max", axis.min, axis.max),
                 ));
             }
+        }
+        if spec.is_tartan() {
+            g.build_tartan(spec)?;
+        } else {
+            g.build_regular(spec)?;
+        }
+        let (mut ns, mut cs) = (1usize, 1usize);
+        for a in 0..D::N {
+            g.node_stride[a] = ns;
+            g.cell_stride[a] = cs;
+            ns *= g.cells[a] + 1;
+            cs *= g.cells[a];
+        }
+        Ok(g)
+    }
+
+    fn build_regular(&mut self, spec: &GridSpec) -> Result<(), ModelError> {
+        let g = self;
+        for (a, axis) in spec.axes.iter().enumerate() {
+            let (min, mut max) = (axis.min, axis.max);
             let n = match axis.cells {
                 AxisCells::Count(n) if n > 0 => n,
                 AxisCells::Size(c) if c > 0.0 && c.is_finite() => {
@@ -86,15 +134,108 @@ impl<D: Dim> RegularGrid<D> {
             g.max[a] = max + h;
             g.cells[a] = n + 2;
             g.h[a] = (g.max[a] - g.min[a]) / g.cells[a] as f64;
+            g.axis_nodes[a] = (0..=g.cells[a])
+                .map(|i| g.min[a] + i as f64 * g.h[a])
+                .collect();
         }
-        let (mut ns, mut cs) = (1usize, 1usize);
-        for a in 0..D::N {
-            g.node_stride[a] = ns;
-            g.cell_stride[a] = cs;
-            ns *= g.cells[a] + 1;
-            cs *= g.cells[a];
+        Ok(())
+    }
+
+    fn build_tartan(&mut self, spec: &GridSpec) -> Result<(), ModelError> {
+        const AXIS: [&str; 3] = ["x", "y", "z"];
+        for (k, aoi) in spec.areas.iter().enumerate() {
+            if aoi.axes.len() != D::N {
+                return Err(ModelError::invalid(
+                    format!("AreaOfInterest {}", k + 1),
+                    format!(
+                        "{} ranges given, the analysis needs {}",
+                        aoi.axes.len(),
+                        D::N
+                    ),
+                ));
+            }
+            for (a, r) in aoi.axes.iter().enumerate() {
+                let axis = &spec.axes[a];
+                let ok = r.start.is_finite()
+                    && r.end.is_finite()
+                    && r.start >= axis.min
+                    && r.end <= axis.max
+                    && r.end > r.start
+                    && r.cells >= 1;
+                if !ok {
+                    return Err(ModelError::invalid(
+                        format!("AreaOfInterest {} ({})", k + 1, AXIS[a]),
+                        format!(
+                            "{}1 = {}, {}2 = {}, n{} = {}: expected {}min ({}) ≤ {}1 < {}2 ≤ \
+                             {}max ({}) and at least one cell",
+                            AXIS[a],
+                            r.start,
+                            AXIS[a],
+                            r.end,
+                            AXIS[a],
+                            r.cells,
+                            AXIS[a],
+                            axis.min,
+                            AXIS[a],
+                            AXIS[a],
+                            AXIS[a],
+                            axis.max
+                        ),
+                    ));
+                }
+            }
         }
-        Ok(g)
+        let x_ratio = spec.axes[0]
+            .ratio
+            .filter(|r| *r > 1.0 && r.is_finite())
+            .unwrap_or(GOLDEN_RATIO);
+        let x_style = spec.axes[0].style.unwrap_or(CellGrowth::Geometric);
+        let mut lookup: [AxisLookup; 3] = Default::default();
+        for (a, axis) in spec.axes.iter().enumerate() {
+            let growth = Growth {
+                ratio: axis
+                    .ratio
+                    .filter(|r| *r > 1.0 && r.is_finite())
+                    .unwrap_or(x_ratio),
+                style: axis.style.unwrap_or(x_style),
+            };
+            let ranges: Vec<(f64, f64, usize)> = spec
+                .areas
+                .iter()
+                .map(|aoi| (aoi.axes[a].start, aoi.axes[a].end, aoi.axes[a].cells))
+                .collect();
+            let x = tartan::axis_nodes(&AxisInput {
+                name: AXIS[a],
+                l0: axis.min,
+                l1: axis.max,
+                growth,
+                ranges: &ranges,
+                border: (spec.border.min[a], spec.border.max[a]),
+                merge_allowed: a + 1 == D::N,
+            })?;
+            self.user_min[a] = axis.min;
+            self.user_max[a] = axis.max;
+            self.min[a] = x[0];
+            self.max[a] = x[x.len() - 1];
+            self.cells[a] = x.len() - 1;
+            self.h[a] = x
+                .windows(2)
+                .map(|w| w[1] - w[0])
+                .fold(f64::INFINITY, f64::min);
+            lookup[a] = AxisLookup::new(&x);
+            self.axis_nodes[a] = x;
+        }
+        self.tartan = Some(TartanAxes {
+            lookup,
+            z_gradient_uses_y_size: true,
+        });
+        Ok(())
+    }
+
+    /// True for a tartan grid (unequal cells).
+    #[inline(always)]
+    pub fn is_tartan(&self) -> bool {
+        self.tartan.is_some()
     }
 
     /// Number of nodes.
@@ -107,7 +248,7 @@ impl<D: Dim> RegularGrid<D> {
         (0..D::N).map(|a| self.cells[a]).product()
     }
 
-    /// Smallest cell side.
+    /// Smallest cell side of the whole padded grid (spec §5.1; tartan §2.5).
     pub fn min_cell_size(&self) -> f64 {
         (0..D::N).map(|a| self.h[a]).fold(f64::INFINITY, f64::min)
     }
@@ -133,7 +274,7 @@ impl<D: Dim> RegularGrid<D> {
         let idx = self.node_indices(node);
         let mut x = D::Vector::default();
         for a in 0..D::N {
-            x[a] = self.min[a] + idx[a] as f64 * self.h[a];
+            x[a] = self.axis_nodes[a][idx[a]];
         }
         x
     }
@@ -154,10 +295,25 @@ impl<D: Dim> RegularGrid<D> {
         idx
     }
 
-    /// The cell holding a point, or `None` outside the padded grid. Half-open per cell
-    /// (C truncation of (x − min)/h); a point exactly on the upper limit is in the last cell.
+    /// The cell holding a point, or `None` outside the padded grid. Half-open per cell; a
+    /// point exactly on the upper limit is in the last cell.
     #[inline]
     pub fn cell_of(&self, x: &D::Vector) -> Option<D::Index> {
+        match &self.tartan {
+            None => self.regular_cell_of(x),
+            Some(t) => {
+                let mut idx = D::Index::default();
+                for a in 0..D::N {
+                    idx[a] = t.lookup[a].cell(&self.axis_nodes[a], x[a])?;
+                }
+                Some(idx)
+            }
+        }
+    }
+
+    /// [`cell_of`](Self::cell_of) on a regular grid: C truncation of (x − min)/h.
+    #[inline(always)]
+    pub fn regular_cell_of(&self, x: &D::Vector) -> Option<D::Index> {
         let mut idx = D::Index::default();
         for a in 0..D::N {
             let u = (x[a] - self.min[a]) / self.h[a];
@@ -180,9 +336,40 @@ impl<D: Dim> RegularGrid<D> {
     pub fn cell_origin(&self, idx: &D::Index) -> D::Vector {
         let mut x = D::Vector::default();
         for a in 0..D::N {
-            x[a] = self.min[a] + idx[a] as f64 * self.h[a];
+            x[a] = self.axis_nodes[a][idx[a]];
         }
         x
+    }
+
+    /// Side of cell `i` along axis `a` (exactly `h[a]` on a regular grid).
+    #[inline(always)]
+    pub fn cell_size(&self, a: usize, i: usize) -> f64 {
+        if self.tartan.is_some() {
+            self.axis_nodes[a][i + 1] - self.axis_nodes[a][i]
+        } else {
+            self.h[a]
+        }
+    }
+
+    /// True when a particle of half-size `half` in cell `idx` fits tartan GIMP (spec §2.8): on
+    /// every axis it is no wider than its own cell and either neighbour. Always true on a
+    /// regular grid. A relative tolerance of 1e-12 keeps round-off in equal cells from failing.
+    pub fn particle_fits(&self, idx: &D::Index, half: &D::Vector) -> bool {
+        if self.tartan.is_none() {
+            return true;
+        }
+        (0..D::N).all(|a| {
+            let i = idx[a];
+            let width = 2.0 * half[a] * (1.0 - 1e-12);
+            let own = self.cell_size(a, i);
+            let left = if i > 0 { self.cell_size(a, i - 1) } else { own };
+            let right = if i + 1 < self.cells[a] {
+                self.cell_size(a, i + 1)
+            } else {
+                own
+            };
+            width <= own && width <= left && width <= right
+        })
     }
 }
 
@@ -241,13 +428,13 @@ mod tests {
     use crate::model::AxisSpec;
 
     fn two_disks_grid() -> RegularGrid<D2> {
-        RegularGrid::new(&GridSpec {
-            axes: vec![
+        RegularGrid::new(&GridSpec::regular(
+            vec![
                 AxisSpec::with_cell_size(-52.0, 52.0, 2.0),
                 AxisSpec::with_cell_size(-24.0, 24.0, 2.0),
             ],
-            thickness: 1.0,
-        })
+            1.0,
+        ))
         .unwrap()
     }
 
@@ -262,13 +449,13 @@ mod tests {
 
     #[test]
     fn cellsize_rounds_the_maximum_up_to_a_whole_cell() {
-        let g: RegularGrid<D2> = RegularGrid::new(&GridSpec {
-            axes: vec![
+        let g: RegularGrid<D2> = RegularGrid::new(&GridSpec::regular(
+            vec![
                 AxisSpec::with_cell_size(0.0, 10.5, 1.0),
                 AxisSpec::with_cell_size(0.0, 1.0, 1.0),
             ],
-            thickness: 1.0,
-        })
+            1.0,
+        ))
         .unwrap();
         assert_eq!(g.user_max[0], 11.0);
         assert_eq!(g.cells[0], 13);
@@ -283,5 +470,107 @@ mod tests {
         assert_eq!(g.cell_of(&[54.1, 0.0]), None);
         assert!(g.is_edge_cell(&[0, 5]));
         assert!(!g.is_edge_cell(&[1, 1]));
+    }
+
+    #[test]
+    fn regular_node_coordinates_are_min_plus_i_h_exactly() {
+        let g = two_disks_grid();
+        for a in 0..2 {
+            assert_eq!(g.axis_nodes[a].len(), g.cells[a] + 1);
+            for (i, &x) in g.axis_nodes[a].iter().enumerate() {
+                assert_eq!(x.to_bits(), (g.min[a] + i as f64 * g.h[a]).to_bits());
+            }
+        }
+        assert!(!g.is_tartan());
+    }
+
+    fn spec_tartan_grid() -> RegularGrid<D2> {
+        use crate::model::{AoiRange, AreaOfInterest, Border, CellGrowth};
+        let mut axes = vec![AxisSpec::tartan(-52.0, 52.0), AxisSpec::tartan(-24.0, 24.0)];
+        axes[0].ratio = Some(1.5);
+        axes[0].style = Some(CellGrowth::Linear);
+        let aoi = |x1, x2| AreaOfInterest {
+            axes: vec![
+                AoiRange {
+                    start: x1,
+                    end: x2,
+                    cells: 16,
+                },
+                AoiRange {
+                    start: -16.0,
+                    end: 16.0,
+                    cells: 16,
+                },
+            ],
+        };
+        RegularGrid::new(&GridSpec {
+            areas: vec![aoi(-46.0, -14.0), aoi(14.0, 46.0)],
+            border: Border {
+                min: [2, 0, 1],
+                max: [1, 2, 1],
+            },
+            ..GridSpec::regular(axes, 1.0)
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn a_tartan_grid_has_the_spec_example_cells_and_limits() {
+        // nairnmpm-behaviour-cpdi-axisym-tartan.md §2.3: 49 × 26 cells, x from −62, y from −27.
+        let g = spec_tartan_grid();
+        assert!(g.is_tartan());
+        assert_eq!(g.cells, [49, 26]);
+        assert_eq!(g.node_count(), 50 * 27);
+        assert_eq!(g.user_min, [-52.0, -24.0]);
+        assert_eq!(g.user_max, [52.0, 24.0]);
+        assert!((g.min[0] + 62.0).abs() < 1e-9 && (g.min[1] + 27.0).abs() < 1e-9);
+        assert_eq!(g.h, [2.0, 2.0]);
+        assert_eq!(g.min_cell_size(), 2.0);
+        // y inherits x's ratio and style: linear cells 3, 2.667, 2.333 below the merged area.
+        assert!((g.cell_size(1, 2) - 8.0 / 3.0).abs() < 1e-9);
+        let n = g.node_number(&[3, 1]);
+        assert_eq!(g.node_position(n), [-52.0, -24.0]);
+    }
+
+    #[test]
+    fn tartan_cells_are_found_as_by_a_brute_force_search() {
+        let g = spec_tartan_grid();
+        let brute = |x: [f64; 2]| -> Option<[usize; 2]> {
+            let mut idx = [0; 2];
+            for a in 0..2 {
+                let xs = &g.axis_nodes[a];
+                let last = xs.len() - 1;
+                if x[a] < xs[0] || x[a] > xs[last] {
+                    return None;
+                }
+                idx[a] = (0..last)
+                    .find(|&i| xs[i] <= x[a] && x[a] < xs[i + 1])
+                    .unwrap_or(last - 1);
+            }
+            Some(idx)
+        };
+        for i in 0..=300 {
+            for j in 0..=100 {
+                let x = [
+                    -64.0 + 125.0 * i as f64 / 300.0,
+                    -29.0 + 64.0 * j as f64 / 100.0,
+                ];
+                assert_eq!(g.cell_of(&x), brute(x), "x = {x:?}");
+            }
+        }
+        let corner = [g.max[0], g.max[1]];
+        assert_eq!(g.cell_of(&corner), Some([48, 25]));
+        assert!(g.is_edge_cell(&[48, 3]) && !g.is_edge_cell(&[1, 1]));
+    }
+
+    #[test]
+    fn particle_fits_when_no_wider_than_its_cell_and_neighbours() {
+        let g = spec_tartan_grid();
+        // x cell 25 (0..4.4, in the gap) has neighbours of 4.4 and 3.8 mm; y cell 10 is 2 mm.
+        let idx = [25, 10];
+        assert!((g.cell_size(0, 25) - 4.4).abs() < 1e-9);
+        assert!(g.particle_fits(&idx, &[1.9, 1.0]));
+        assert!(!g.particle_fits(&idx, &[1.95, 1.0]));
+        assert!(!g.particle_fits(&idx, &[1.0, 1.01]));
     }
 }

@@ -3,8 +3,8 @@
 //! Data flows one way: **input file → [`model::Model`] → [`Simulation`] → archives**. A reader
 //! (such as `fmpm-nairn` for NairnMPM XML) fills a plain-data model in one consistent unit
 //! system; [`Simulation::new`] validates it and builds the particles ([`particles::ParticleSet`],
-//! a structure of arrays), the padded regular grid ([`grid::RegularGrid`]) with its nodal fields,
-//! the velocity BCs and the shape-function buffers ([`shape::ShapeBuffers`]).
+//! a structure of arrays), the padded grid ([`grid::RegularGrid`], regular or tartan) with its
+//! nodal fields, the velocity BCs and the shape-function buffers ([`shape::ShapeBuffers`]).
 //! [`Simulation::run`] advances it to the end time and hands archives to an
 //! [`ArchiveSink`]; the engine writes no files itself.
 //!

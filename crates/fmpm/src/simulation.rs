@@ -239,7 +239,11 @@ impl<D: Dim> Simulation<D> {
             ));
         }
         let method = resolve_method(model)?;
-        let grid = RegularGrid::<D>::new(&model.grid)?;
+        let mut grid = RegularGrid::<D>::new(&model.grid)?;
+        if let Some(t) = &mut grid.tartan {
+            tartan_shape_allowed(method.shape)?;
+            t.z_gradient_uses_y_size = model.method.tartan_z_gradient_uses_y_size;
+        }
         if matches!(
             method.shape,
             ShapeFunction::B2Spline | ShapeFunction::B2Gimp
@@ -273,6 +277,24 @@ impl<D: Dim> Simulation<D> {
             return Err(ModelError::invalid(
                 "MaterialPoints",
                 "no material points were created",
+            ));
+        }
+        if let Some(p) = (0..particles.len())
+            .filter(|_| grid.is_tartan())
+            .find(|&p| {
+                let idx = grid.cell_indices(particles.cell[p] as usize);
+                !grid.particle_fits(&idx, &particles.half_size[p])
+            })
+        {
+            return Err(ModelError::invalid(
+                "MaterialPoints",
+                format!(
+                    "particle {} at {:?} is too large for tartan GIMP shape functions: a \
+                     particle may be no wider than its cell or either neighbour (use more \
+                     points per cell or a smaller ratio)",
+                    p + 1,
+                    particles.position[p]
+                ),
             ));
         }
         let symmetry = symmetry_planes(model, &grid)?;
@@ -498,6 +520,25 @@ fn resolve_method(model: &Model) -> Result<Method, ModelError> {
         def_grad_terms,
         track_velocity_gradient: m.track_velocity_gradient,
     })
+}
+
+/// The shape families a tartan grid allows (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §2.8,
+/// `mpm-grid-generation.md`, Tartan Grid): uGIMP, which becomes tartan GIMP. NairnMPM rejects
+/// the B2 families (they need equal cells) and builds the tartan padding for GIMP only, so
+/// Classic is unsupported. (lCPDI and qCPDI are allowed on tartan grids in NairnMPM, B2CPDI is
+/// not; uGIMP is not allowed in axisymmetric analyses.)
+fn tartan_shape_allowed(shape: ShapeFunction) -> Result<(), ModelError> {
+    let why = match shape {
+        ShapeFunction::UGimp => return Ok(()),
+        ShapeFunction::B2Spline | ShapeFunction::B2Gimp => "needs equally sized cells",
+        ShapeFunction::Classic => {
+            "is not supported there (NairnMPM builds a tartan grid's padding for GIMP only)"
+        }
+    };
+    Err(ModelError::Unsupported(format!(
+        "{shape:?} shape functions on a tartan grid (<AreaOfInterest>): {shape:?} {why}; use \
+         uGIMP (<GIMP/>) or a regular grid"
+    )))
 }
 
 fn symmetry_planes<D: Dim>(

@@ -17,13 +17,13 @@ const V_TERMINAL: f64 = 50.0;
 fn falling_block(max_alpha: Option<f64>) -> Simulation<D2> {
     let mut m = Model::new(
         Analysis::PlaneStrain,
-        GridSpec {
-            axes: vec![
+        GridSpec::regular(
+            vec![
                 AxisSpec::with_cell_size(0.0, 10.0, 1.0),
                 AxisSpec::with_cell_size(-160.0, 10.0, 1.0),
             ],
-            thickness: 1.0,
-        },
+            1.0,
+        ),
     );
     m.materials.push(MaterialSpec::LinearElastic(LinearElastic {
         name: "soft".into(),

@@ -72,13 +72,13 @@ fn momentum(sim: &Simulation<D2>) -> [f64; 2] {
 
 #[test]
 fn every_method_conserves_total_momentum_in_an_impact() {
-    let grid = GridSpec {
-        axes: vec![
+    let grid = GridSpec::regular(
+        vec![
             AxisSpec::with_cell_size(0.0, 24.0, 1.0),
             AxisSpec::with_cell_size(0.0, 10.0, 1.0),
         ],
-        thickness: 1.0,
-    };
+        1.0,
+    );
     for update in [
         ParticleUpdate::Flip,
         ParticleUpdate::Fmpm { order: 1 },
@@ -138,13 +138,13 @@ fn bar_energy_after(update: ParticleUpdate, periods: f64) -> (f64, f64) {
     let (length, height, v0) = (40.0, 4.0, 100.0);
     let mut m = Model::new(
         Analysis::PlaneStress,
-        GridSpec {
-            axes: vec![
+        GridSpec::regular(
+            vec![
                 AxisSpec::with_cell_size(-2.0, length + 2.0, 2.0),
                 AxisSpec::with_cell_size(-2.0, height + 2.0, 2.0),
             ],
-            thickness: 1.0,
-        },
+            1.0,
+        ),
     );
     m.materials.push(elastic("bar", 0.0));
     m.method.shape = ShapeFunction::UGimp;
@@ -228,13 +228,13 @@ fn fmpm_dissipation_falls_with_order_and_approaches_flip() {
 fn periodic_xpic_every_three_steps_runs_on_multiples_of_three() {
     let mut m = Model::new(
         Analysis::PlaneStrain,
-        GridSpec {
-            axes: vec![
+        GridSpec::regular(
+            vec![
                 AxisSpec::with_cell_size(0.0, 8.0, 1.0),
                 AxisSpec::with_cell_size(0.0, 8.0, 1.0),
             ],
-            thickness: 1.0,
-        },
+            1.0,
+        ),
     );
     m.materials.push(elastic("a", 0.3));
     m.method.shape = ShapeFunction::UGimp;

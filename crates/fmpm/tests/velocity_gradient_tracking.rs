@@ -15,13 +15,13 @@ use fmpm::{Simulation, D2};
 fn spinning_disk(track: bool, update: ParticleUpdate) -> f64 {
     let mut m = Model::new(
         Analysis::PlaneStrain,
-        GridSpec {
-            axes: vec![
+        GridSpec::regular(
+            vec![
                 AxisSpec::with_cell_size(-12.0, 12.0, 1.0),
                 AxisSpec::with_cell_size(-12.0, 12.0, 1.0),
             ],
-            thickness: 1.0,
-        },
+            1.0,
+        ),
     );
     m.materials.push(MaterialSpec::LinearElastic(LinearElastic {
         name: "disk".into(),

@@ -173,6 +173,11 @@ pub struct MethodOptions {
     /// (`<TrackParticleSpin/>`, the "+PS" analyses); with FMPM(1) every step and B2SPLINE this is
     /// APIC.
     pub track_velocity_gradient: bool,
+    /// On a 3D tartan grid, divide the z component of the tartan-GIMP gradient by the cell's
+    /// y size, as NairnMPM 19 does (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §2.8, "3D
+    /// defect"; it matters only where h_y ≠ h_z). Default true, to reproduce NairnMPM; false
+    /// uses the z size. No XML attribute sets it.
+    pub tartan_z_gradient_uses_y_size: bool,
 }
 
 impl Default for MethodOptions {
@@ -183,6 +188,7 @@ impl Default for MethodOptions {
             def_grad_terms: None,
             damping: Damping::default(),
             track_velocity_gradient: false,
+            tartan_z_gradient_uses_y_size: true,
         }
     }
 }

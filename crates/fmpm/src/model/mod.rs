@@ -19,7 +19,7 @@ pub use archive::{
 };
 pub use bcs::{BcDirection, BcStyle, NodeSelector, ParticleLoad, VelocityBc};
 pub use geometry::{Axis, Geometry, Region};
-pub use grid::{AxisCells, AxisSpec, GridSpec};
+pub use grid::{AoiRange, AreaOfInterest, AxisCells, AxisSpec, Border, CellGrowth, GridSpec};
 pub use materials::{LinearElastic, MaterialSpec, MooneyRivlin, UJOption};
 pub use method::{
     Analysis, Damping, FeedbackDamping, MethodOptions, ShapeFunction, StrainUpdate, TimeFunction,

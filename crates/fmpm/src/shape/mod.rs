@@ -7,11 +7,15 @@
 //! the particle's cell; a node is included when |t| is below the family's cutoff on every axis.
 //! The gradient is ∂S/∂x_a = (dS_a/dt)(2/h_a) Π_{b≠a} S_b.
 //!
+//! On a tartan grid (unequal cells) uGIMP becomes [`tartan_gimp`], with the natural coordinates
+//! and widths of the particle's actual cell and its neighbours.
+//!
 //! Later families (CPDI) plug in here: they fill the same buffers from a particle's corners.
 
 mod b2gimp;
 mod b2spline;
 mod classic;
+pub mod tartan_gimp;
 mod ugimp;
 
 use crate::dim::Dim;
@@ -169,7 +173,8 @@ pub struct ParticleDomain<'a, D: Dim> {
     pub def_grad: &'a [f64; 9],
 }
 
-/// Computes one particle's nodes, S and G; returns the node count.
+/// Computes one particle's nodes, S and G; returns the node count. On a tartan grid this is
+/// [`tartan_gimp::particle_shape`] (the only family allowed there).
 #[inline]
 pub fn particle_shape<D: Dim>(
     shape: ShapeFunction,
@@ -179,11 +184,19 @@ pub fn particle_shape<D: Dim>(
     s_out: &mut [f64],
     g_out: &mut [D::Vector],
 ) -> usize {
+    if let Some(tartan) = &grid.tartan {
+        debug_assert_eq!(
+            shape,
+            ShapeFunction::UGimp,
+            "validated: uGIMP only on tartan"
+        );
+        return tartan_gimp::particle_shape(grid, tartan, particle, nodes, s_out, g_out);
+    }
     let x = particle.position;
     // The cell from the position, with the same arithmetic "Reset Elements" used to find it
     // (this avoids integer divisions to decode the cell number).
     let idx = grid
-        .cell_of(x)
+        .regular_cell_of(x)
         .unwrap_or_else(|| grid.cell_indices(particle.cell));
     let mut axes = [AxisWeights::default(); 3];
     let mut scale = [0.0; 3];
@@ -195,7 +208,22 @@ pub fn particle_shape<D: Dim>(
         axes[a] = shape.axis_weights(xi, ell);
         scale[a] = 2.0 / grid.h[a];
     }
-    let base = grid.node_number(&idx) as isize;
+    tensor_product::<D>(grid, &idx, &axes, &scale, nodes, s_out, g_out)
+}
+
+/// S_ip = Π_a s_a and G_ip,a = (ds_a/dξ)·scale_a·Π_{b≠a} s_b over the included nodes of every
+/// axis (x fastest); `scale` is dξ/dx per axis. Returns the node count.
+#[inline(always)]
+fn tensor_product<D: Dim>(
+    grid: &RegularGrid<D>,
+    idx: &D::Index,
+    axes: &[AxisWeights; 3],
+    scale: &[f64; 3],
+    nodes: &mut [u32],
+    s_out: &mut [f64],
+    g_out: &mut [D::Vector],
+) -> usize {
+    let base = grid.node_number(idx) as isize;
     let mut k = 0;
     let (nz, zw) = if D::N == 3 {
         (axes[2].count, axes[2])

@@ -16,11 +16,7 @@ fn grid<D: Dim>() -> RegularGrid<D> {
     let axes = (0..D::N)
         .map(|a| AxisSpec::with_cell_size(0.0, 10.0, 1.0 + 0.25 * a as f64))
         .collect();
-    RegularGrid::new(&GridSpec {
-        axes,
-        thickness: 1.0,
-    })
-    .unwrap()
+    RegularGrid::new(&GridSpec::regular(axes, 1.0)).unwrap()
 }
 
 /// Sample positions well inside the grid, including points near nodes and cell edges.
@@ -171,5 +167,233 @@ fn ugimp_is_the_particle_average_of_the_linear_hat() {
             / m as f64;
         let s = ugimp::weight(t, ell).map_or(0.0, |w| w.0);
         assert!((s - avg).abs() < 1e-6, "t = {t}: uGIMP {s}, average {avg}");
+    }
+}
+
+/// A tartan grid with unequal cells on every axis: geometric growth (golden ratio) around an
+/// off-centre area of interest, linear growth on y, different cells per axis.
+fn tartan_grid<D: Dim>() -> RegularGrid<D> {
+    use crate::model::{AoiRange, AreaOfInterest, Border, CellGrowth};
+    let mut axes: Vec<AxisSpec> = (0..D::N).map(|_| AxisSpec::tartan(0.0, 30.0)).collect();
+    axes[1].style = Some(CellGrowth::Linear);
+    axes[1].ratio = Some(1.4);
+    let ranges = [(8.0, 14.0, 6), (10.0, 13.0, 4), (12.0, 15.0, 2)];
+    let area = AreaOfInterest {
+        axes: (0..D::N)
+            .map(|a| AoiRange {
+                start: ranges[a].0,
+                end: ranges[a].1,
+                cells: ranges[a].2,
+            })
+            .collect(),
+    };
+    let spec = GridSpec {
+        areas: vec![area],
+        border: Border {
+            min: [2, 0, 1],
+            max: [1, 3, 0],
+        },
+        ..GridSpec::regular(axes, 1.0)
+    };
+    RegularGrid::new(&spec).unwrap()
+}
+
+/// Particle positions in every interior cell of a tartan grid, at a few fractions of the cell.
+fn tartan_samples<D: Dim>(g: &RegularGrid<D>) -> Vec<D::Vector> {
+    let fractions = [0.02, 0.3, 0.5, 0.77, 0.98];
+    let mut out = Vec::new();
+    for cell in 0..g.cell_count() {
+        let idx = g.cell_indices(cell);
+        if g.is_edge_cell(&idx) {
+            continue;
+        }
+        let f = fractions[cell % fractions.len()];
+        let mut x = D::Vector::default();
+        for a in 0..D::N {
+            let fa = fractions[(cell / 3 + 2 * a) % fractions.len()];
+            let (lo, hi) = (g.axis_nodes[a][idx[a]], g.axis_nodes[a][idx[a] + 1]);
+            x[a] = lo + if a == 0 { f } else { fa } * (hi - lo);
+        }
+        out.push(x);
+    }
+    out
+}
+
+fn tartan_shape<D: Dim>(
+    g: &RegularGrid<D>,
+    x: &D::Vector,
+    half: &D::Vector,
+) -> (Vec<u32>, Vec<f64>, Vec<D::Vector>) {
+    let stride = ShapeFunction::UGimp.nodes_per_axis().pow(D::N as u32);
+    let mut nodes = vec![0u32; stride];
+    let mut s = vec![0.0; stride];
+    let mut gr = vec![D::Vector::default(); stride];
+    let f = crate::particles::IDENTITY9;
+    let domain = ParticleDomain {
+        position: x,
+        cell: g.cell_number(&g.cell_of(x).unwrap()),
+        half_size: half,
+        def_grad: &f,
+    };
+    let count = particle_shape::<D>(
+        ShapeFunction::UGimp,
+        g,
+        &domain,
+        &mut nodes,
+        &mut s,
+        &mut gr,
+    );
+    nodes.truncate(count);
+    s.truncate(count);
+    gr.truncate(count);
+    (nodes, s, gr)
+}
+
+fn check_tartan_gimp<D: Dim>() {
+    let mut g = tartan_grid::<D>();
+    if let Some(t) = &mut g.tartan {
+        t.z_gradient_uses_y_size = false;
+    }
+    let mut checked = 0;
+    for x in tartan_samples(&g) {
+        let idx = g.cell_of(&x).unwrap();
+        // Physical half-sizes of 2 and 3 points per side of a few cell widths.
+        for n in [2.0, 3.0] {
+            let mut half = D::Vector::default();
+            for a in 0..D::N {
+                half[a] = 0.5 * g.cell_size(a, idx[a]) / n;
+            }
+            if !g.particle_fits(&idx, &half) {
+                continue;
+            }
+            checked += 1;
+            let (nodes, s, gr) = tartan_shape(&g, &x, &half);
+            let sum: f64 = s.iter().sum();
+            assert!((sum - 1.0).abs() < 1e-12, "x = {x:?}: ΣS = {sum}");
+            assert!(s.iter().all(|&w| w >= 0.0));
+            let b: Vec<f64> = (0..D::N).map(|a| 0.7 + 1.3 * a as f64).collect();
+            let field = |node: u32| {
+                let xi = g.node_position(node as usize);
+                2.0 + (0..D::N).map(|a| b[a] * xi[a]).sum::<f64>()
+            };
+            let u: f64 = nodes.iter().zip(&s).map(|(&i, w)| w * field(i)).sum();
+            let exact = 2.0 + (0..D::N).map(|a| b[a] * x[a]).sum::<f64>();
+            assert!(
+                (u - exact).abs() < 1e-10,
+                "x = {x:?}: u = {u}, exact {exact}"
+            );
+            for a in 0..D::N {
+                let gsum: f64 = gr.iter().map(|v| v[a]).sum();
+                assert!(gsum.abs() < 1e-10, "x = {x:?}: ΣG_{a} = {gsum}");
+                let du: f64 = nodes.iter().zip(&gr).map(|(&i, v)| v[a] * field(i)).sum();
+                assert!(
+                    (du - b[a]).abs() < 1e-10,
+                    "x = {x:?}: ∂u/∂x_{a} = {du}, exact {}",
+                    b[a]
+                );
+            }
+        }
+    }
+    assert!(checked > 100, "only {checked} samples fit");
+}
+
+#[test]
+fn tartan_gimp_weights_sum_to_one_and_reproduce_linear_fields_on_unequal_cells_in_2d() {
+    check_tartan_gimp::<D2>();
+}
+
+#[test]
+fn tartan_gimp_weights_sum_to_one_and_reproduce_linear_fields_on_unequal_cells_in_3d() {
+    check_tartan_gimp::<D3>();
+}
+
+#[test]
+fn tartan_gimp_divides_the_z_gradient_by_the_y_cell_size_as_nairnmpm() {
+    let mut g = tartan_grid::<D3>();
+    let x = tartan_samples(&g)[40];
+    let idx = g.cell_of(&x).unwrap();
+    let (hy, hz) = (g.cell_size(1, idx[1]), g.cell_size(2, idx[2]));
+    assert!((hy - hz).abs() > 1e-3 * hz, "the sample needs h_y ≠ h_z");
+    let mut half = [0.0; 3];
+    for a in 0..3 {
+        half[a] = 0.25 * g.cell_size(a, idx[a]);
+    }
+    let (_, _, nairn) = tartan_shape(&g, &x, &half);
+    g.tartan.as_mut().unwrap().z_gradient_uses_y_size = false;
+    let (_, _, exact) = tartan_shape(&g, &x, &half);
+    for (n, e) in nairn.iter().zip(&exact) {
+        assert_eq!(n[0], e[0]);
+        assert!((n[2] - e[2] * hz / hy).abs() < 1e-12 * e[2].abs().max(1.0));
+    }
+}
+
+#[test]
+fn tartan_gimp_is_ugimp_between_equal_cells() {
+    for ell in [1.0, 0.5, 1.0 / 3.0, 0.2] {
+        for k in 0..=100 {
+            let xi = -1.0 + 2.0 * k as f64 / 100.0;
+            let r = ShapeFunction::UGimp.axis_weights(xi, ell);
+            let t = tartan_gimp::axis_weights(xi, ell, 2.0, 2.0);
+            assert_eq!(r.count, t.count, "ξ = {xi}, ℓ = {ell}");
+            for j in 0..r.count {
+                assert_eq!(r.offset[j], t.offset[j]);
+                assert!((r.s[j] - t.s[j]).abs() < 1e-14, "ξ = {xi}, ℓ = {ell}");
+                assert!((r.ds[j] - t.ds[j]).abs() < 1e-14, "ξ = {xi}, ℓ = {ell}");
+            }
+        }
+    }
+}
+
+#[test]
+fn tartan_gimp_is_the_particle_average_of_hats_on_unequal_cells() {
+    // Own cell [−1, 1] (natural units), left cell of natural width d0, right of d2. The hat of
+    // each node is 1 there and 0 at its neighbours; S is its mean over [ξ − ℓ, ξ + ℓ], and
+    // dS/dξ = (N(ξ + ℓ) − N(ξ − ℓ))/(2ℓ).
+    for (d0, d2) in [(1.3, 3.1), (3.2, 1.2), (2.0, 2.0)] {
+        let nodes = [-1.0 - d0, -1.0, 1.0, 1.0 + d2];
+        let hat = |j: usize, u: f64| -> f64 {
+            let x = nodes[j];
+            let (l, r) = (
+                if j > 0 {
+                    nodes[j - 1]
+                } else {
+                    f64::NEG_INFINITY
+                },
+                if j < 3 { nodes[j + 1] } else { f64::INFINITY },
+            );
+            if u <= x && u > l {
+                (u - l) / (x - l)
+            } else if u > x && u < r {
+                (r - u) / (r - x)
+            } else {
+                0.0
+            }
+        };
+        for ell in [0.6, 0.5, 0.25] {
+            for k in 0..=40 {
+                let xi = -1.0 + 2.0 * k as f64 / 40.0;
+                let w = tartan_gimp::axis_weights(xi, ell, d0, d2);
+                for j in 0..4 {
+                    let m = 4000;
+                    let avg = (0..m)
+                        .map(|q| hat(j, xi - ell + (q as f64 + 0.5) * 2.0 * ell / m as f64))
+                        .sum::<f64>()
+                        / m as f64;
+                    let slope = (hat(j, xi + ell) - hat(j, xi - ell)) / (2.0 * ell);
+                    let off = j as isize - 1;
+                    let (s, ds) = (0..w.count)
+                        .find(|&q| w.offset[q] == off)
+                        .map_or((0.0, 0.0), |q| (w.s[q], w.ds[q]));
+                    assert!(
+                        (s - avg).abs() < 1e-6,
+                        "d0 {d0} d2 {d2} ℓ {ell} ξ {xi} node {off}: S {s}, average {avg}"
+                    );
+                    assert!(
+                        (ds - slope).abs() < 1e-9,
+                        "d0 {d0} d2 {d2} ℓ {ell} ξ {xi} node {off}: dS {ds}, exact {slope}"
+                    );
+                }
+            }
+        }
     }
 }

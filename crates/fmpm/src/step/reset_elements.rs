@@ -5,6 +5,11 @@
 //! x − Δt v; the run stops once more particles have left than the leave limit allows.
 //! As in NairnMPM, the feedback-damping coefficients are advanced first, from the nodal momenta
 //! the step leaves on the grid.
+//!
+//! On a tartan grid a particle keeps its physical size when it changes cells (its natural
+//! half-width becomes ℓ·h_old/h_new, `nairnmpm-behaviour-cpdi-axisym-tartan.md` §2.6, which the
+//! shape functions get from the constant half-size), and the run stops if it no longer fits
+//! tartan GIMP (no wider than its new cell and either neighbour, §2.8).
 
 use crate::damping::DampingState;
 use crate::dim::Dim;
@@ -31,7 +36,21 @@ pub fn reset_elements<D: Dim>(
     for p in 0..particles.len() {
         let x = particles.position[p];
         match grid.cell_of(&x).filter(|c| !grid.is_edge_cell(c)) {
-            Some(c) => particles.cell[p] = grid.cell_number(&c) as u32,
+            Some(c) => {
+                let cell = grid.cell_number(&c) as u32;
+                if grid.is_tartan()
+                    && cell != particles.cell[p]
+                    && !grid.particle_fits(&c, &particles.half_size[p])
+                {
+                    return Err(RunError::ParticleTooLarge {
+                        particle: p + 1,
+                        cell: cell as usize + 1,
+                        step: clock.step,
+                        time: clock.time,
+                    });
+                }
+                particles.cell[p] = cell;
+            }
             None => {
                 *left_grid += 1;
                 if *left_grid > leave_limit {
@@ -72,7 +91,7 @@ fn push_back<D: Dim>(particles: &mut ParticleSet<D>, grid: &RegularGrid<D>, p: u
         let idx = grid.cell_indices(previous);
         let origin = grid.cell_origin(&idx);
         for k in 0..D::N {
-            inner[k] = origin[k] + 0.5 * grid.h[k];
+            inner[k] = origin[k] + 0.5 * grid.cell_size(k, idx[k]);
         }
     }
     for _ in 0..30 {

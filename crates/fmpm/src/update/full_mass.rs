@@ -69,13 +69,13 @@ mod tests {
     fn block(shape: ShapeFunction, with_bc: bool) -> Simulation<D2> {
         let mut m = Model::new(
             Analysis::PlaneStrain,
-            GridSpec {
-                axes: vec![
+            GridSpec::regular(
+                vec![
                     AxisSpec::with_cell_size(0.0, 6.0, 1.0),
                     AxisSpec::with_cell_size(0.0, 4.0, 1.0),
                 ],
-                thickness: 1.0,
-            },
+                1.0,
+            ),
         );
         m.materials.push(MaterialSpec::LinearElastic(LinearElastic {
             name: "m".into(),

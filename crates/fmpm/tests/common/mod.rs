@@ -23,13 +23,13 @@ pub fn linear_elastic(name: &str, rho: f64, e: f64, nu: f64) -> MaterialSpec {
 /// A regular grid with cubic cells of side `h` over the given user limits (the engine adds
 /// one border cell on each side).
 pub fn grid(limits: &[(f64, f64)], h: f64) -> GridSpec {
-    GridSpec {
-        axes: limits
+    GridSpec::regular(
+        limits
             .iter()
             .map(|&(min, max)| AxisSpec::with_cell_size(min, max, h))
             .collect(),
-        thickness: 1.0,
-    }
+        1.0,
+    )
 }
 
 /// A body of material `material` filling `geometry`, with a constant initial velocity.

@@ -154,13 +154,13 @@ mod tests {
 
     #[test]
     fn every_particle_is_visited_once_and_same_coloured_tiles_share_no_node() {
-        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec {
-            axes: vec![
+        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec::regular(
+            vec![
                 AxisSpec::with_cell_size(0.0, 30.0, 1.0),
                 AxisSpec::with_cell_size(0.0, 17.0, 1.0),
             ],
-            thickness: 1.0,
-        })
+            1.0,
+        ))
         .unwrap();
         // Three particles in every interior cell, in a scrambled order.
         let mut cells = Vec::new();

@@ -19,13 +19,7 @@ fn impact_model(dims: usize, update: ParticleUpdate) -> Model {
             vec![axis(0.0, 24.0), axis(0.0, 12.0), axis(0.0, 12.0)],
         )
     };
-    let mut m = Model::new(
-        analysis,
-        GridSpec {
-            axes,
-            thickness: 1.0,
-        },
-    );
+    let mut m = Model::new(analysis, GridSpec::regular(axes, 1.0));
     m.materials.push(MaterialSpec::LinearElastic(LinearElastic {
         name: "a".into(),
         rho: 1.5e-3,

@@ -187,13 +187,13 @@ mod tests {
     fn weights_sum_to_one_and_reproduce_the_hoop_rate_of_a_radial_expansion() {
         use crate::dim::D2;
         use crate::model::{AxisSpec, GridSpec};
-        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec {
-            axes: vec![
+        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec::regular(
+            vec![
                 AxisSpec::with_cell_size(0.0, 10.0, 1.0),
                 AxisSpec::with_cell_size(0.0, 4.0, 1.0),
             ],
-            thickness: 1.0,
-        })
+            1.0,
+        ))
         .unwrap();
         for shape in [ShapeFunction::Classic, ShapeFunction::UGimp] {
             for r in [0.25, 0.5, 0.8, 1.25, 1.9, 3.3, 6.75] {

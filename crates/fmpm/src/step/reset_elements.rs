@@ -5,6 +5,11 @@
 //! x − Δt v; the run stops once more particles have left than the leave limit allows.
 //! As in NairnMPM, the feedback-damping coefficients are advanced first, from the nodal momenta
 //! the step leaves on the grid.
+//!
+//! On a tartan grid a particle keeps its physical size when it changes cells (its natural
+//! half-width becomes ℓ·h_old/h_new, `nairnmpm-behaviour-cpdi-axisym-tartan.md` §2.6, which the
+//! shape functions get from the constant half-size), and the run stops if it no longer fits
+//! tartan GIMP (no wider than its new cell and either neighbour, §2.8).
 
 use crate::damping::DampingState;
 use crate::dim::Dim;
@@ -33,28 +38,41 @@ pub fn reset_elements<D: Dim>(
     damping.update_feedback(nodes, clock.time, clock.dt);
     // In axisymmetry a particle at r ≤ 0 has left the grid too.
     let axisymmetric = analysis.is_axisymmetric();
-    // New cells in parallel; particles that left keep their old cell and are handled below,
-    // in particle order.
-    let left: Vec<usize> = particles
+    // New cells in parallel; particles that left (or, on a tartan grid, no longer fit their new
+    // cell) keep their old cell and are handled below, in particle order.
+    let events: Vec<(usize, Option<u32>)> = particles
         .cell
         .par_iter_mut()
         .zip(particles.position.par_iter())
+        .zip(particles.half_size.par_iter())
         .enumerate()
         .with_min_len(1024)
-        .filter_map(|(p, (cell, x))| {
+        .filter_map(|(p, ((cell, x), half))| {
             match grid
                 .cell_of(x)
                 .filter(|c| !grid.is_edge_cell(c) && !(axisymmetric && x[0] <= 0.0))
             {
                 Some(c) => {
-                    *cell = grid.cell_number(&c) as u32;
+                    let new = grid.cell_number(&c) as u32;
+                    if grid.is_tartan() && new != *cell && !grid.particle_fits(&c, half) {
+                        return Some((p, Some(new)));
+                    }
+                    *cell = new;
                     None
                 }
-                None => Some(p),
+                None => Some((p, None)),
             }
         })
         .collect();
-    for p in left {
+    for (p, too_large) in events {
+        if let Some(cell) = too_large {
+            return Err(RunError::ParticleTooLarge {
+                particle: p + 1,
+                cell: cell as usize + 1,
+                step: clock.step,
+                time: clock.time,
+            });
+        }
         *left_grid += 1;
         if *left_grid > leave_limit {
             return Err(RunError::LeftGrid {
@@ -92,7 +110,7 @@ fn push_back<D: Dim>(particles: &mut ParticleSet<D>, grid: &RegularGrid<D>, p: u
         let idx = grid.cell_indices(previous);
         let origin = grid.cell_origin(&idx);
         for k in 0..D::N {
-            inner[k] = origin[k] + 0.5 * grid.h[k];
+            inner[k] = origin[k] + 0.5 * grid.cell_size(k, idx[k]);
         }
     }
     for _ in 0..30 {

@@ -308,6 +308,39 @@ pub fn run_case(dir: &Path, rtol: f64) -> Result<CaseOutcome, String> {
     result
 }
 
+/// Runs a NairnMPM XML input given as text (named `name` in messages and in the scratch
+/// folder) through the reader, the engine and the global-archive writer; returns its global
+/// archive. For variants of the reference inputs that have no NairnMPM output of their own.
+pub fn run_global(xml: &str, name: &str) -> Result<GlobalTable, String> {
+    let parsed = fmpm_nairn::read_str(xml, name).map_err(|e| e.to_string())?;
+    let sim = fmpm::AnySimulation::new(&parsed.model).map_err(|e| e.to_string())?;
+    let out = std::env::temp_dir().join(format!(
+        "fmpm-conformance-{}-{}",
+        name.replace(|c: char| !c.is_ascii_alphanumeric(), "_"),
+        std::process::id()
+    ));
+    let result = match sim {
+        fmpm::AnySimulation::D2(mut s) => run_to_global(&mut s, &out),
+        fmpm::AnySimulation::D3(mut s) => run_to_global(&mut s, &out),
+    };
+    let _ = std::fs::remove_dir_all(&out);
+    result
+}
+
+fn run_to_global<D: fmpm::Dim>(
+    sim: &mut fmpm::Simulation<D>,
+    out: &Path,
+) -> Result<GlobalTable, String>
+where
+    fmpm_output::RunArchives: fmpm::ArchiveSink<D>,
+{
+    let paths = fmpm_output::ArchivePaths::new(out, &sim.archive.root);
+    let mut archives =
+        fmpm_output::RunArchives::create(&paths, &sim.archive).map_err(|e| e.to_string())?;
+    sim.run(&mut archives).map_err(|e| e.to_string())?;
+    GlobalTable::parse(&std::fs::read_to_string(paths.global()).map_err(|e| e.to_string())?)
+}
+
 fn run_and_compare<D: fmpm::Dim>(
     sim: &mut fmpm::Simulation<D>,
     dir: &Path,

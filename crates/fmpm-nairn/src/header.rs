@@ -123,7 +123,7 @@ fn read_analysis(ctx: &Ctx, c: Node) -> Result<Analysis> {
 }
 
 /// MPMHeader elements that are read into the model.
-const MPM_HEADER_CHILDREN: [&str; 22] = [
+const MPM_HEADER_CHILDREN: [&str; 23] = [
     "MaxTime",
     "TimeStep",
     "TimeFactor",
@@ -137,6 +137,7 @@ const MPM_HEADER_CHILDREN: [&str; 22] = [
     "GlobalArchive",
     "MatlPtsPerElement",
     "GIMP",
+    "CPDIrcrit",
     "MPMMethod",
     "SkipPostExtrapolation",
     "TrackParticleSpin",
@@ -156,7 +157,6 @@ fn mpm_header_unsupported(element: &str) -> Option<&'static str> {
         "ExtrapolateRigid" => "<ExtrapolateRigid> (rigid materials)",
         "RestartScaling" => "time-step restarting (<RestartScaling>)",
         "TransTimeFactor" => "<TransTimeFactor> (transport time step)",
-        "CPDIrcrit" => "<CPDIrcrit> (CPDI shape functions)",
         "FirstArchiveTime" | "ArchiveGroup" => "archive groups and a first archive time",
         "ExactTractions" => "<ExactTractions> (traction BCs)",
         "MultiMaterialMode" => "multimaterial mode (contact)",
@@ -192,6 +192,7 @@ pub(crate) fn read_mpm_header<'a, 'i>(
                 | "GlobalArchiveTime"
                 | "MatlPtsPerElement"
                 | "GIMP"
+                | "CPDIrcrit"
                 | "MPMMethod"
                 | "DefGradTerms"
                 | "Damping"
@@ -261,6 +262,11 @@ pub(crate) fn read_mpm_header<'a, 'i>(
             "GlobalArchive" => read_global_archive(ctx, c, dims, model, pending)?,
             "MatlPtsPerElement" => model.points_per_cell = points_per_cell(ctx, c, dims)?,
             "GIMP" => model.method.shape = read_gimp(ctx, c)?,
+            // In cell units; a negative value is NairnMPM's "off" (its default is -1).
+            "CPDIrcrit" => {
+                let rho = ctx.text_f64(c, &[])?;
+                model.method.cpdi_rcrit = (rho >= 0.0).then_some(rho);
+            }
             "MPMMethod" => {
                 let m = ctx.text_int(c)?;
                 if !matches!(m, 0 | 2 | 3) {
@@ -411,16 +417,17 @@ fn read_gimp(ctx: &Ctx, c: Node) -> Result<ShapeFunction> {
         "classic" | "dirac" | "0" => ShapeFunction::Classic,
         "b2spline" | "6" => ShapeFunction::B2Spline,
         "b2gimp" | "5" => ShapeFunction::B2Gimp,
-        "lcpdi" | "cpdi" | "2" | "qcpdi" | "3" | "b2cpdi" | "7" | "finite" | "4" => {
-            return Err(ctx.unsupported(c, Some("type"), format!("GIMP type '{t}'")))
-        }
+        "lcpdi" | "cpdi" | "2" => ShapeFunction::LCpdi,
+        "qcpdi" | "3" => ShapeFunction::QCpdi,
+        "b2cpdi" | "7" => ShapeFunction::B2Cpdi,
+        "finite" | "4" => return Err(ctx.unsupported(c, Some("type"), format!("GIMP type '{t}'"))),
         _ => {
             return Err(ctx.error(
                 c,
                 Some("type"),
                 format!(
                     "unknown GIMP type '{t}'; expected Classic (or Dirac, 0), uGIMP (or GIMP, 1), \
-                     B2GIMP (5) or B2SPLINE (6)"
+                     lCPDI (or CPDI, 2), qCPDI (3), B2GIMP (5), B2SPLINE (6) or B2CPDI (7)"
                 ),
             ))
         }

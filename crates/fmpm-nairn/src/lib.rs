@@ -63,7 +63,8 @@
 //! | `MPMHeader/GlobalArchive type mat matname pt` | `global_archive.quantities`: types Kinetic/Strain/Work Energy, Grid Kinetic Energy, velx.., sxx.., exx.., dispx.., reactionx.., alpha, palpha; `mat` 1-based → `Material(mat−1)`, `mat=0` → `All`, `matname` wins; reactions: `mat=ID` → `BcId`; `pt="x,y[,z]"` → `NearestParticle` |
 //! | `MPMHeader/MPMArchiveOrder`, `CrackArchiveOrder`, `MPMArchive` | accepted; output selection only |
 //! | `MPMHeader/MatlPtsPerElement` | [`Model::points_per_cell`](fmpm::Model::points_per_cell) |
-//! | `MPMHeader/GIMP type` | `method.shape`: none/uGIMP/GIMP/1 → `UGimp`, Classic/Dirac/0 → `Classic`, B2SPLINE/6, B2GIMP/5; no `<GIMP>` → `Classic` |
+//! | `MPMHeader/GIMP type` | `method.shape`: none/uGIMP/GIMP/1 → `UGimp`, Classic/Dirac/0 → `Classic`, B2SPLINE/6, B2GIMP/5, lCPDI/CPDI/2 → `LCpdi`, qCPDI/3 → `QCpdi`, B2CPDI/7 → `B2Cpdi` (names case-insensitive); no `<GIMP>` → `Classic` |
+//! | `MPMHeader/CPDIrcrit` (cell units) | `method.cpdi_rcrit`: a value ≥ 0 → `Some` (the engine rejects 0), negative → `None` (NairnMPM's off) |
 //! | `MPMHeader/MPMMethod` 0, 2, 3 + `SkipPostExtrapolation` | `method.strain_update`: `Usf`, `UsavgPlus`/`UsavgMinus`, `UslPlus`/`UslMinus` |
 //! | `MPMHeader/DefGradTerms` | `method.def_grad_terms` |
 //! | `MPMHeader/TrackParticleSpin` (the "+PS" analyses) | `method.track_velocity_gradient` |
@@ -91,7 +92,7 @@
 //! | `CustomTasks/Schedule name='PeriodicXPIC'` with `Parameter name=` `FMPMOrder` or `XPICOrder` (exactly one ≥ 1), `periodicSteps`, `periodicCFL`, `periodicTime`, `verbose` | [`Model::custom_tasks`](fmpm::Model::custom_tasks) [`CustomTask::PeriodicXpic`](fmpm::model::CustomTask::PeriodicXpic): `update` `Fmpm`/`Xpic { order }`; `schedule` `Steps(n)` if periodicSteps > 0, else `Cfl` if periodicCFL > 0, else `Time` if periodicTime > 0, else an error; `verbose` ≠ 0. Integers are read as C's `%d` ("2.7" → 2, with a warning) |
 //! | PeriodicXPIC `DynamicConverge`, `periodicSteps/Time/CFL` + `Conduction` or `Diffusion#` | validated as numbers, not stored; a warning (transport FMPM takes effect once fmpm has transport) |
 //!
-//! Rejected as "not supported yet" (among others): axisymmetric analyses, CPDI and Finite GIMP,
+//! Rejected as "not supported yet" (among others): axisymmetric analyses, Finite GIMP,
 //! the removed `PIC` damping attribute and `<XPIC>` (schedule the PeriodicXPIC custom task
 //! instead), every custom task other than PeriodicXPIC, a second PeriodicXPIC task, skewed and
 //! silent BCs, temperature/concentration BCs and fluxes, traction BCs, heat

@@ -545,14 +545,14 @@ fn hole_with_its_own_points_per_element() {
 }
 
 #[test]
-fn cpdi_is_not_supported_yet_and_unknown_types_list_the_choices() {
-    let xml = Xml::default().mpm(r#"<GIMP type="lCPDI"/>"#);
+fn finite_gimp_is_not_supported_yet_and_unknown_types_list_the_choices() {
+    let xml = Xml::default().mpm(r#"<GIMP type="Finite"/>"#);
     expect_error(
         &xml,
         "<GIMP",
         "GIMP",
         Some("type"),
-        &["not supported yet: GIMP type 'lCPDI'"],
+        &["not supported yet: GIMP type 'Finite'"],
     );
     let xml = Xml::default().mpm(r#"<GIMP type="quadratic"/>"#);
     expect_error(
@@ -560,7 +560,24 @@ fn cpdi_is_not_supported_yet_and_unknown_types_list_the_choices() {
         "<GIMP",
         "GIMP",
         Some("type"),
-        &["unknown GIMP type 'quadratic'", "B2GIMP (5)"],
+        &[
+            "unknown GIMP type 'quadratic'",
+            "B2GIMP (5)",
+            "lCPDI (or CPDI, 2)",
+            "B2CPDI (7)",
+        ],
+    );
+}
+
+#[test]
+fn cpdi_rcrit_must_be_a_number() {
+    let xml = Xml::default().mpm("<CPDIrcrit>wide</CPDIrcrit>");
+    expect_error(
+        &xml,
+        "<CPDIrcrit>",
+        "CPDIrcrit",
+        None,
+        &["expected a number, found 'wide'"],
     );
 }
 

@@ -28,9 +28,30 @@ fn no_gimp_element_means_classic_and_types_map_by_name_or_number() {
         (r#" type="B2SPLINE""#, ShapeFunction::B2Spline),
         (r#" type="6""#, ShapeFunction::B2Spline),
         (r#" type="5""#, ShapeFunction::B2Gimp),
+        (r#" type="lCPDI""#, ShapeFunction::LCpdi),
+        (r#" type="CPDI""#, ShapeFunction::LCpdi),
+        (r#" type="2""#, ShapeFunction::LCpdi),
+        (r#" type="qCPDI""#, ShapeFunction::QCpdi),
+        (r#" type="3""#, ShapeFunction::QCpdi),
+        (r#" type="B2CPDI""#, ShapeFunction::B2Cpdi),
+        (r#" type="7""#, ShapeFunction::B2Cpdi),
     ] {
         let m = Xml::default().mpm(&format!("<GIMP{t}/>")).read().model;
         assert_eq!(m.method.shape, shape, "{t}");
+    }
+}
+
+#[test]
+fn cpdi_rcrit_is_in_cell_units_and_negative_means_off() {
+    assert_eq!(Xml::default().read().model.method.cpdi_rcrit, None);
+    for (text, expect) in [("0.3", Some(0.3)), ("0", Some(0.0)), ("-1", None)] {
+        let m = Xml::default()
+            .mpm(r#"<GIMP type="lCPDI"/>"#)
+            .mpm(&format!("<CPDIrcrit>{text}</CPDIrcrit>"))
+            .read()
+            .model;
+        assert_eq!(m.method.cpdi_rcrit, expect, "{text}");
+        assert_eq!(m.method.shape, ShapeFunction::LCpdi);
     }
 }
 

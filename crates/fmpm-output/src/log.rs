@@ -80,6 +80,9 @@ pub fn shape_name(s: ShapeFunction) -> &'static str {
         ShapeFunction::UGimp => "uGIMP",
         ShapeFunction::B2Spline => "B2SPLINE",
         ShapeFunction::B2Gimp => "B2GIMP",
+        ShapeFunction::LCpdi => "lCPDI",
+        ShapeFunction::QCpdi => "qCPDI",
+        ShapeFunction::B2Cpdi => "B2CPDI",
     }
 }
 
@@ -125,7 +128,19 @@ pub fn setup_text<D: Dim>(model: &Model, sim: &Simulation<D>, ctx: &RunContext) 
     let _ = writeln!(w, "\n***** 2. ANALYSIS AND METHOD\n");
     let _ = writeln!(w, "Analysis:         {}", m.analysis.describe());
     let _ = writeln!(w, "Units:            {}", l.system);
-    let _ = writeln!(w, "Shape functions:  {}", shape_name(m.shape));
+    match m.cpdi_rcrit {
+        Some(rho) if m.shape.is_cpdi() => {
+            let _ = writeln!(
+                w,
+                "Shape functions:  {} / rcrit = {}",
+                shape_name(m.shape),
+                format_g(rho)
+            );
+        }
+        _ => {
+            let _ = writeln!(w, "Shape functions:  {}", shape_name(m.shape));
+        }
+    }
     let _ = writeln!(w, "Strain update:    {}", m.strain_update.describe());
     let _ = writeln!(w, "DefGradTerms:     {}", m.def_grad_terms);
     let _ = writeln!(

@@ -57,6 +57,16 @@ pub enum RunError {
         /// Time at the start of the step.
         time: f64,
     },
+    /// A node of a CPDI particle domain (a corner) lies outside the padded grid.
+    #[error("a CPDI particle domain node of particle {particle} has left the grid at step {step} (t = {time:e})")]
+    DomainLeftGrid {
+        /// 1-based particle number (the lowest such particle).
+        particle: usize,
+        /// Step number.
+        step: u64,
+        /// Time at the start of the step.
+        time: f64,
+    },
     /// An archive could not be written.
     #[error("archive: {0}")]
     Archive(String),

@@ -15,7 +15,7 @@ use crate::model::{
 };
 use crate::model::{CustomTask, ParticleUpdate};
 use crate::particles::ParticleSet;
-use crate::shape::ShapeBuffers;
+use crate::shape::{ShapeBuffers, ShapeOptions};
 use crate::tasks::{PeriodicXpicTask, Task};
 
 /// The method options the time step reads, resolved from the model.
@@ -31,6 +31,19 @@ pub struct Method {
     pub def_grad_terms: usize,
     /// Particles carry velocity gradients and extrapolate affine momenta.
     pub track_velocity_gradient: bool,
+    /// CPDI truncation radius ρ in cell units (`<CPDIrcrit>`); `None` is off. Only CPDI
+    /// families use it.
+    pub cpdi_rcrit: Option<f64>,
+}
+
+impl Method {
+    /// What the shape functions need.
+    pub fn shape_options(&self) -> ShapeOptions {
+        ShapeOptions {
+            family: self.shape,
+            cpdi_rcrit: self.cpdi_rcrit,
+        }
+    }
 }
 
 /// Time and step count.
@@ -240,10 +253,8 @@ impl<D: Dim> Simulation<D> {
         }
         let method = resolve_method(model)?;
         let grid = RegularGrid::<D>::new(&model.grid)?;
-        if matches!(
-            method.shape,
-            ShapeFunction::B2Spline | ShapeFunction::B2Gimp
-        ) && (1..D::N).any(|a| (grid.h[a] - grid.h[0]).abs() > 1e-9 * grid.h[0])
+        if method.shape.is_b2()
+            && (1..D::N).any(|a| (grid.h[a] - grid.h[0]).abs() > 1e-9 * grid.h[0])
         {
             return Err(ModelError::invalid(
                 "GIMP type",
@@ -471,6 +482,22 @@ fn resolve_method(model: &Model) -> Result<Method, ModelError> {
             "Dirac (or Classic) not allowed for USL- or USAVG- methods (as in NairnMPM): use uGIMP or a B2 family, or a \"+\" method".into(),
         ));
     }
+    if m.shape == ShapeFunction::QCpdi && model.analysis.is_3d() {
+        return Err(ModelError::Unsupported(
+            "qCPDI is not yet implemented for 3D (as in NairnMPM): use lCPDI or B2CPDI".into(),
+        ));
+    }
+    // Only the CPDI families read the radius (NairnMPM ignores it otherwise).
+    if let Some(rho) = m.cpdi_rcrit.filter(|_| m.shape.is_cpdi()) {
+        if !(rho > 0.0 && rho.is_finite()) {
+            return Err(ModelError::invalid(
+                "CPDIrcrit",
+                format!(
+                    "{rho}: expected a positive radius in cell units (0 would collapse every particle domain)"
+                ),
+            ));
+        }
+    }
     let def_grad_terms = m
         .def_grad_terms
         .unwrap_or(if model.analysis.is_3d() { 1 } else { 2 });
@@ -497,6 +524,7 @@ fn resolve_method(model: &Model) -> Result<Method, ModelError> {
         strain_update: m.strain_update,
         def_grad_terms,
         track_velocity_gradient: m.track_velocity_gradient,
+        cpdi_rcrit: m.cpdi_rcrit,
     })
 }
 

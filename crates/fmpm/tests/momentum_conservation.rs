@@ -23,6 +23,9 @@
 //! must have fallen below 0.75 of its initial value (measured 0.10–0.56; a 1D elastic impact
 //! would reverse it to −0.08 in 2D, and bodies that stuck together would keep 0.46).
 //!
+//! The CPDI families (deformed domains; 2D: lCPDI, qCPDI, B2CPDI; 3D: lCPDI, B2CPDI) keep the
+//! same identities, since their S sum to one and their G to zero for any domain.
+//!
 //! Classic (Dirac) shape functions with USL− or USAVG− are rejected by NairnMPM; the engine must
 //! reject them in [`Simulation::new`] with a [`ModelError::Unsupported`] naming Classic.
 
@@ -41,11 +44,14 @@ const RHO: f64 = 1.5e-3;
 const V1: [f64; 3] = [2000.0, 300.0, 100.0];
 const V2: [f64; 3] = [-1000.0, -200.0, 0.0];
 
-const SHAPES: [ShapeFunction; 4] = [
+const SHAPES: [ShapeFunction; 7] = [
     ShapeFunction::Classic,
     ShapeFunction::UGimp,
     ShapeFunction::B2Spline,
     ShapeFunction::B2Gimp,
+    ShapeFunction::LCpdi,
+    ShapeFunction::QCpdi,
+    ShapeFunction::B2Cpdi,
 ];
 const STRAIN_UPDATES: [StrainUpdate; 5] = [
     StrainUpdate::Usf,
@@ -187,6 +193,8 @@ fn momentum_is_conserved_in_3d() {
         (ShapeFunction::B2Spline, StrainUpdate::UslPlus),
         (ShapeFunction::B2Gimp, StrainUpdate::UslMinus),
         (ShapeFunction::UGimp, StrainUpdate::UsavgMinus),
+        (ShapeFunction::LCpdi, StrainUpdate::UsavgPlus),
+        (ShapeFunction::B2Cpdi, StrainUpdate::UslMinus),
     ] {
         let (err, px1) = momentum_history::<D3>(&two_bodies::<D3>(shape, su), 120);
         check(&format!("3D {shape:?} {su:?}"), err, px1);

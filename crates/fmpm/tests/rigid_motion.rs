@@ -127,7 +127,13 @@ fn rigid_translation_moves_every_particle_by_v_t_without_stress<D: Dim>() {
         ShapeFunction::UGimp,
         ShapeFunction::B2Spline,
         ShapeFunction::B2Gimp,
+        ShapeFunction::LCpdi,
+        ShapeFunction::QCpdi,
+        ShapeFunction::B2Cpdi,
     ] {
+        if shape == ShapeFunction::QCpdi && D::N == 3 {
+            continue;
+        }
         let mut model = Model::new(analysis::<D>(), grid(&axes::<D>(-8.0, 8.0), h));
         model.materials.push(linear_elastic("block", RHO, E, NU));
         model.method.shape = shape;

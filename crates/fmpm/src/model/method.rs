@@ -40,6 +40,33 @@ pub enum ShapeFunction {
     B2Spline,
     /// Quadratic B-spline averaged over the undeformed particle domain.
     B2Gimp,
+    /// Linear CPDI (`lCPDI`, `CPDI`, 2): the linear grid functions sampled at the corners of
+    /// the particle domain deformed by F (2D, 3D).
+    LCpdi,
+    /// Quadratic CPDI (`qCPDI`, 3): linear grid functions sampled at the 9 nodes of a
+    /// biquadratic map of the deformed domain (2D only).
+    QCpdi,
+    /// B2 CPDI (`B2CPDI`, 7): quadratic B-spline grid functions sampled at the corners of the
+    /// deformed domain (2D, 3D; equal cell sizes).
+    B2Cpdi,
+}
+
+impl ShapeFunction {
+    /// True for the deformed-domain (CPDI) families.
+    pub fn is_cpdi(self) -> bool {
+        matches!(
+            self,
+            ShapeFunction::LCpdi | ShapeFunction::QCpdi | ShapeFunction::B2Cpdi
+        )
+    }
+
+    /// True for the families built on quadratic B-spline grid functions.
+    pub fn is_b2(self) -> bool {
+        matches!(
+            self,
+            ShapeFunction::B2Spline | ShapeFunction::B2Gimp | ShapeFunction::B2Cpdi
+        )
+    }
 }
 
 /// Strain-update method (`<MPMMethod>` and `<SkipPostExtrapolation/>`).
@@ -173,6 +200,11 @@ pub struct MethodOptions {
     /// (`<TrackParticleSpin/>`, the "+PS" analyses); with FMPM(1) every step and B2SPLINE this is
     /// APIC.
     pub track_velocity_gradient: bool,
+    /// CPDI domain truncation radius ρ in cell units (`<CPDIrcrit>`; NairnMPM default: off).
+    /// When set, a half-diagonal of a deformed CPDI domain longer than ρ × (smallest cell side)
+    /// is shortened to that length (Homel et al. 2016). Must be > 0 with a CPDI family; ignored
+    /// by the others.
+    pub cpdi_rcrit: Option<f64>,
 }
 
 impl Default for MethodOptions {
@@ -183,6 +215,7 @@ impl Default for MethodOptions {
             def_grad_terms: None,
             damping: Damping::default(),
             track_velocity_gradient: false,
+            cpdi_rcrit: None,
         }
     }
 }

@@ -1,17 +1,23 @@
 //! Shape functions: each particle's nodes, weights S_ip and gradients G_ip = ∇S_ip, computed
 //! once per step from the start-of-step positions into reused buffers.
 //!
-//! Every family is a tensor product of one 1D function of the natural-coordinate distance
-//! t = ξ_p − ξ_i between particle and node (nodes are 2 natural units apart), see
-//! `nairnmpm-behaviour.md` §4. The candidates are the nodes at ξ_i = −3, −1, 1, 3 relative to
-//! the particle's cell; a node is included when |t| is below the family's cutoff on every axis.
-//! The gradient is ∂S/∂x_a = (dS_a/dt)(2/h_a) Π_{b≠a} S_b.
+//! The undeformed families (Classic, uGIMP, B2SPLINE, B2GIMP) are tensor products of one 1D
+//! function of the natural-coordinate distance t = ξ_p − ξ_i between particle and node (nodes
+//! are 2 natural units apart), see `nairnmpm-behaviour.md` §4. The candidates are the nodes at
+//! ξ_i = −3, −1, 1, 3 relative to the particle's cell; a node is included when |t| is below the
+//! family's cutoff on every axis. The gradient is ∂S/∂x_a = (dS_a/dt)(2/h_a) Π_{b≠a} S_b.
 //!
-//! Later families (CPDI) plug in here: they fill the same buffers from a particle's corners.
+//! The CPDI families (lCPDI, qCPDI, B2CPDI, [`cpdi`]) are not tensor products: they sum weighted
+//! grid-function values over the nodes of the particle domain deformed by F, and merge the nodes
+//! the domain nodes share into one list.
 
+mod b2cpdi;
 mod b2gimp;
 mod b2spline;
 mod classic;
+pub mod cpdi;
+mod lcpdi;
+mod qcpdi;
 mod ugimp;
 
 use crate::dim::Dim;
@@ -19,6 +25,9 @@ use crate::grid::RegularGrid;
 use crate::model::ShapeFunction;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+pub use cpdi::DomainNodeOutside;
 
 /// Natural coordinates of the four candidate nodes along one axis, relative to the cell, and
 /// their node offsets from the cell's lower node.
@@ -48,21 +57,40 @@ impl AxisWeights {
 }
 
 impl ShapeFunction {
-    /// The most nodes one particle can touch along one axis.
+    /// The most nodes one particle (undeformed families) or one CPDI domain node can touch along
+    /// one axis.
     pub fn nodes_per_axis(self) -> usize {
         match self {
-            ShapeFunction::Classic => 2,
-            ShapeFunction::UGimp | ShapeFunction::B2Spline => 3,
+            ShapeFunction::Classic | ShapeFunction::LCpdi | ShapeFunction::QCpdi => 2,
+            ShapeFunction::UGimp | ShapeFunction::B2Spline | ShapeFunction::B2Cpdi => 3,
             ShapeFunction::B2Gimp => 4,
         }
     }
 
+    /// The points where grid functions are sampled per particle in `dims` dimensions: the
+    /// CPDI domain nodes (4 or 8 corners, qCPDI's 9), or 1 for the undeformed families.
+    pub fn domain_nodes(self, dims: usize) -> usize {
+        match self {
+            ShapeFunction::LCpdi | ShapeFunction::B2Cpdi => 1 << dims,
+            ShapeFunction::QCpdi => 9,
+            _ => 1,
+        }
+    }
+
+    /// Buffer slots per particle: the most distinct nodes a particle can include in `dims`
+    /// dimensions, (domain nodes) × (nodes per axis)^dims, whatever the domain's deformation.
+    pub fn stride(self, dims: usize) -> usize {
+        self.domain_nodes(dims) * self.nodes_per_axis().pow(dims as u32)
+    }
+
     /// 1D weights at natural coordinate `xi` ∈ [−1, 1] for a particle of natural half-width
-    /// `ell` (= 1/n for n points per cell side).
+    /// `ell` (= 1/n for n points per cell side). The CPDI families are no tensor product of a
+    /// 1D function: they give no weights here.
     #[inline(always)]
     pub fn axis_weights(self, xi: f64, ell: f64) -> AxisWeights {
         let mut w = AxisWeights::default();
         match self {
+            ShapeFunction::LCpdi | ShapeFunction::QCpdi | ShapeFunction::B2Cpdi => {}
             ShapeFunction::Classic => {
                 for &(node, off) in &CANDIDATES[1..3] {
                     let (s, ds) = classic::weight(xi, node);
@@ -76,7 +104,10 @@ impl ShapeFunction {
                         ShapeFunction::UGimp => ugimp::weight(t, ell),
                         ShapeFunction::B2Spline => b2spline::weight(t),
                         ShapeFunction::B2Gimp => b2gimp::weight(t, ell),
-                        ShapeFunction::Classic => unreachable!("handled above"),
+                        ShapeFunction::Classic
+                        | ShapeFunction::LCpdi
+                        | ShapeFunction::QCpdi
+                        | ShapeFunction::B2Cpdi => unreachable!("handled above"),
                     };
                     if let Some((s, ds)) = included {
                         w.push(off, s, ds);
@@ -103,10 +134,36 @@ pub struct ShapeBuffers<D: Dim> {
     pub g: Vec<D::Vector>,
 }
 
+/// What the shape layer needs of the method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapeOptions {
+    /// The family.
+    pub family: ShapeFunction,
+    /// CPDI truncation radius ρ in cell units (`<CPDIrcrit>`), `None` for none.
+    pub cpdi_rcrit: Option<f64>,
+}
+
+impl From<ShapeFunction> for ShapeOptions {
+    fn from(family: ShapeFunction) -> Self {
+        ShapeOptions {
+            family,
+            cpdi_rcrit: None,
+        }
+    }
+}
+
+/// A CPDI particle domain node has left the grid (the run stops).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DomainLeftGrid {
+    /// The lowest-numbered such particle (0-based).
+    pub particle: usize,
+}
+
 impl<D: Dim> ShapeBuffers<D> {
-    /// Buffers for `n` particles with shape family `shape`.
+    /// Buffers for `n` particles with shape family `shape` ([`ShapeFunction::stride`] slots
+    /// each).
     pub fn new(shape: ShapeFunction, n: usize) -> Self {
-        let stride = shape.nodes_per_axis().pow(D::N as u32);
+        let stride = shape.stride(D::N);
         ShapeBuffers {
             stride,
             count: vec![0; n],
@@ -129,14 +186,16 @@ impl<D: Dim> ShapeBuffers<D> {
     }
 
     /// Fills the buffers for every particle from its start-of-step position, cell, half-size
-    /// and deformation gradient (the domain CPDI families need).
+    /// and deformation gradient (the domain CPDI families need). Fails when a CPDI domain node
+    /// lies outside the grid, naming the lowest such particle whatever the thread count.
     pub fn compute(
         &mut self,
-        shape: ShapeFunction,
+        options: ShapeOptions,
         grid: &RegularGrid<D>,
         particles: &ParticleSet<D>,
-    ) {
+    ) -> Result<(), DomainLeftGrid> {
         let stride = self.stride;
+        let first_outside = AtomicUsize::new(usize::MAX);
         self.count
             .par_iter_mut()
             .zip(self.node.par_chunks_mut(stride))
@@ -151,8 +210,18 @@ impl<D: Dim> ShapeBuffers<D> {
                     half_size: &particles.half_size[p],
                     def_grad: &particles.def_grad[p],
                 };
-                *count = particle_shape::<D>(shape, grid, &domain, nodes, s, g) as u16;
+                *count = match particle_shape::<D>(options, grid, &domain, nodes, s, g) {
+                    Ok(k) => k as u16,
+                    Err(DomainNodeOutside) => {
+                        first_outside.fetch_min(p, Ordering::Relaxed);
+                        0
+                    }
+                };
             });
+        match first_outside.into_inner() {
+            usize::MAX => Ok(()),
+            particle => Err(DomainLeftGrid { particle }),
+        }
     }
 }
 
@@ -169,9 +238,37 @@ pub struct ParticleDomain<'a, D: Dim> {
     pub def_grad: &'a [f64; 9],
 }
 
-/// Computes one particle's nodes, S and G; returns the node count.
+/// Computes one particle's nodes, S and G into slices of [`ShapeFunction::stride`] entries;
+/// returns the node count, or an error when a CPDI domain node is outside the grid.
 #[inline]
 pub fn particle_shape<D: Dim>(
+    options: ShapeOptions,
+    grid: &RegularGrid<D>,
+    particle: &ParticleDomain<'_, D>,
+    nodes: &mut [u32],
+    s_out: &mut [f64],
+    g_out: &mut [D::Vector],
+) -> Result<usize, DomainNodeOutside> {
+    let shape = options.family;
+    if shape.is_cpdi() {
+        return cpdi::particle_shape(
+            shape,
+            options.cpdi_rcrit,
+            grid,
+            particle,
+            nodes,
+            s_out,
+            g_out,
+        );
+    }
+    Ok(tensor_product_shape(
+        shape, grid, particle, nodes, s_out, g_out,
+    ))
+}
+
+/// The undeformed families: a tensor product of 1D weights around the particle's cell.
+#[inline(always)]
+fn tensor_product_shape<D: Dim>(
     shape: ShapeFunction,
     grid: &RegularGrid<D>,
     particle: &ParticleDomain<'_, D>,
@@ -243,5 +340,7 @@ fn sign(t: f64) -> f64 {
     }
 }
 
+#[cfg(test)]
+mod cpdi_tests;
 #[cfg(test)]
 mod tests;

@@ -1,4 +1,4 @@
-//! Every family, in both dimensions: weights sum to one, gradients sum to zero, linear fields
+//! Every undeformed family, in both dimensions: weights sum to one, gradients sum to zero, linear fields
 //! are reproduced with their gradients, and the 1D derivative matches a finite difference.
 
 use super::*;
@@ -40,7 +40,7 @@ fn samples<D: Dim>(g: &RegularGrid<D>) -> Vec<D::Vector> {
 
 fn check_family<D: Dim>(shape: ShapeFunction) {
     let g = grid::<D>();
-    let stride = shape.nodes_per_axis().pow(D::N as u32);
+    let stride = shape.stride(D::N);
     for n in [1usize, 2, 3] {
         for x in samples(&g) {
             let mut half = D::Vector::default();
@@ -58,7 +58,8 @@ fn check_family<D: Dim>(shape: ShapeFunction) {
                 half_size: &half,
                 def_grad: &f,
             };
-            let count = particle_shape::<D>(shape, &g, &domain, &mut nodes, &mut s, &mut gr);
+            let count = particle_shape::<D>(shape.into(), &g, &domain, &mut nodes, &mut s, &mut gr)
+                .unwrap();
             let sum: f64 = s[..count].iter().sum();
             assert!((sum - 1.0).abs() < 1e-12, "{shape:?} n={n}: ΣS = {sum}");
             // A linear field u = c + b·x is reproduced, and so is its gradient b.

@@ -2,16 +2,20 @@
 //!
 //! The shape functions are computed here, once, from the start-of-step positions and cells, and
 //! reused by every later stage including the USAVG+/USL+ re-extrapolation. Particle loads and
-//! time-dependent BC values are evaluated at the step's start time.
+//! time-dependent BC values are evaluated at the step's start time. A CPDI particle domain
+//! with a node outside the grid stops the run here.
 
 use crate::bcs::{GridBcs, ParticleLoads};
 use crate::dim::Dim;
+use crate::error::RunError;
 use crate::grid::{NodalFields, RegularGrid};
 use crate::particles::ParticleSet;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, Method};
 
 /// Zeroes nodal fields, fills the shape buffers, sets loads and BC values for time `clock.time`.
+///
+/// Fails when a CPDI particle domain node has left the grid.
 #[doc(alias = "Initialize")]
 #[allow(clippy::too_many_arguments)]
 pub fn initialize<D: Dim>(
@@ -23,9 +27,16 @@ pub fn initialize<D: Dim>(
     loads: &ParticleLoads,
     method: &Method,
     clock: &Clock,
-) {
+) -> Result<(), RunError> {
     nodes.clear();
-    shapes.compute(method.shape, grid, particles);
+    shapes
+        .compute(method.shape_options(), grid, particles)
+        .map_err(|e| RunError::DomainLeftGrid {
+            particle: e.particle + 1,
+            step: clock.step,
+            time: clock.time,
+        })?;
     loads.apply(particles, clock.time);
     bcs.evaluate(grid, clock.time);
+    Ok(())
 }

@@ -2,7 +2,8 @@
 //! `nairnmpm-behaviour.md` §5.3).
 //!
 //! 1. [`initialize`]: zero the grid, compute S_ip and G_ip at the start-of-step positions
-//!    (reused unchanged for the whole step), evaluate loads and BC values at the start time.
+//!    (and, for CPDI, the start-of-step domains; reused unchanged for the whole step), evaluate
+//!    loads and BC values at the start time.
 //! 2. [`extrapolate_mass_and_momentum`]: m_i = Σ S m_p, p_i = Σ S m_p v_p; save p̂ = p.
 //! 3. [`post_extrapolation`]: zero p̂·n on symmetry-plane nodes; impose velocity BCs on p
 //!    when a strain update follows (USF, USAVG±).
@@ -81,7 +82,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
     let c = *clock;
     timed(t, "Initialize", || {
         initialize(pts, grid, nodes, shapes, bcs, loads, m, &c)
-    });
+    })?;
     timed(t, "Extrapolate Mass and Momentum", || {
         extrapolate_mass_and_momentum(pts, shapes, grid, nodes)
     });

@@ -3,6 +3,8 @@
 //! A particle that enters a border ("edge") cell or leaves the grid has left the grid. As in
 //! NairnMPM it is pushed back into its previous cell by bisecting between its new position and
 //! x − Δt v; the run stops once more particles have left than the leave limit allows.
+//! With CPDI the particle's centre decides here too; its domain nodes may lie in the border
+//! ring, and one outside the grid stops the run in "Initialize".
 //! As in NairnMPM, the feedback-damping coefficients are advanced first, from the nodal momenta
 //! the step leaves on the grid.
 

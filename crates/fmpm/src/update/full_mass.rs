@@ -130,7 +130,8 @@ mod tests {
             &s.loads,
             &s.method,
             &c,
-        );
+        )
+        .expect("no CPDI domain in this test");
         crate::step::extrapolate_mass_and_momentum(&s.particles, &s.shapes, &s.grid, &mut s.nodes);
         sim
     }

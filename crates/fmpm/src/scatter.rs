@@ -33,8 +33,18 @@ pub struct ScatterPlan {
 }
 
 impl ScatterPlan {
-    /// Groups the particles by tile from their cells (0-based cell numbers).
-    pub fn build<D: Dim>(&mut self, grid: &RegularGrid<D>, cells: &[u32]) {
+    /// Groups the particles by tile from their cells (0-based cell numbers). With `serial`
+    /// (shape families whose support is not bounded to one node before and two after the
+    /// particle's cell, such as CPDI's deformed domains) all particles form one tile, visited
+    /// in particle order.
+    pub fn build<D: Dim>(&mut self, grid: &RegularGrid<D>, cells: &[u32], serial: bool) {
+        if serial {
+            self.order.clear();
+            self.order.extend(0..cells.len() as u32);
+            self.tiles.clear();
+            self.tiles.push(vec![(0, cells.len() as u32)]);
+            return;
+        }
         let colours = 1usize << D::N;
         let mut per_axis = [1usize; 3];
         for (a, n) in per_axis.iter_mut().enumerate().take(D::N) {
@@ -173,7 +183,7 @@ mod tests {
         }
         cells.retain(|&c| !grid.is_edge_cell(&grid.cell_indices(c as usize)));
         let mut plan = ScatterPlan::default();
-        plan.build(&grid, &cells);
+        plan.build(&grid, &cells, false);
         let mut seen = vec![0; cells.len()];
         for &p in &plan.order {
             seen[p as usize] += 1;

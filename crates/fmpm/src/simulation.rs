@@ -16,7 +16,7 @@ use crate::model::{
 use crate::model::{CustomTask, ParticleUpdate};
 use crate::particles::ParticleSet;
 use crate::scatter::ScatterPlan;
-use crate::shape::ShapeBuffers;
+use crate::shape::{ShapeBuffers, ShapeOptions};
 use crate::tasks::{PeriodicXpicTask, Task};
 
 /// The method options the time step reads, resolved from the model.
@@ -32,6 +32,19 @@ pub struct Method {
     pub def_grad_terms: usize,
     /// Particles carry velocity gradients and extrapolate affine momenta.
     pub track_velocity_gradient: bool,
+    /// CPDI truncation radius ρ in cell units (`<CPDIrcrit>`); `None` is off. Only CPDI
+    /// families use it.
+    pub cpdi_rcrit: Option<f64>,
+}
+
+impl Method {
+    /// What the shape functions need.
+    pub fn shape_options(&self) -> ShapeOptions {
+        ShapeOptions {
+            family: self.shape,
+            cpdi_rcrit: self.cpdi_rcrit,
+        }
+    }
 }
 
 /// Time and step count.
@@ -252,10 +265,8 @@ impl<D: Dim> Simulation<D> {
             tartan_shape_allowed(method.shape)?;
             t.z_gradient_uses_y_size = model.method.tartan_z_gradient_uses_y_size;
         }
-        if matches!(
-            method.shape,
-            ShapeFunction::B2Spline | ShapeFunction::B2Gimp
-        ) && (1..D::N).any(|a| (grid.h[a] - grid.h[0]).abs() > 1e-9 * grid.h[0])
+        if method.shape.is_b2()
+            && (1..D::N).any(|a| (grid.h[a] - grid.h[0]).abs() > 1e-9 * grid.h[0])
         {
             return Err(ModelError::invalid(
                 "GIMP type",
@@ -495,8 +506,13 @@ fn resolve_method(model: &Model) -> Result<Method, ModelError> {
     if model.analysis.is_axisymmetric()
         && !matches!(m.shape, ShapeFunction::Classic | ShapeFunction::UGimp)
     {
+        let why = if m.shape.is_b2() {
+            "NairnMPM has no axisymmetric B2 shape functions"
+        } else {
+            "not supported yet: axisymmetric CPDI"
+        };
         return Err(ModelError::Unsupported(format!(
-            "{:?} shape functions are not available for axisymmetric analyses (as in NairnMPM): use Classic or uGIMP",
+            "{:?} shape functions in an axisymmetric analysis ({why}): use Classic or uGIMP",
             m.shape
         )));
     }
@@ -509,6 +525,22 @@ fn resolve_method(model: &Model) -> Result<Method, ModelError> {
         return Err(ModelError::Unsupported(
             "Dirac (or Classic) not allowed for USL- or USAVG- methods (as in NairnMPM): use uGIMP or a B2 family, or a \"+\" method".into(),
         ));
+    }
+    if m.shape == ShapeFunction::QCpdi && model.analysis.is_3d() {
+        return Err(ModelError::Unsupported(
+            "qCPDI is not yet implemented for 3D (as in NairnMPM): use lCPDI or B2CPDI".into(),
+        ));
+    }
+    // Only the CPDI families read the radius (NairnMPM ignores it otherwise).
+    if let Some(rho) = m.cpdi_rcrit.filter(|_| m.shape.is_cpdi()) {
+        if !(rho > 0.0 && rho.is_finite()) {
+            return Err(ModelError::invalid(
+                "CPDIrcrit",
+                format!(
+                    "{rho}: expected a positive radius in cell units (0 would collapse every particle domain)"
+                ),
+            ));
+        }
     }
     let def_grad_terms = m
         .def_grad_terms
@@ -536,6 +568,7 @@ fn resolve_method(model: &Model) -> Result<Method, ModelError> {
         strain_update: m.strain_update,
         def_grad_terms,
         track_velocity_gradient: m.track_velocity_gradient,
+        cpdi_rcrit: m.cpdi_rcrit,
     })
 }
 
@@ -550,6 +583,10 @@ fn tartan_shape_allowed(shape: ShapeFunction) -> Result<(), ModelError> {
         ShapeFunction::B2Spline | ShapeFunction::B2Gimp => "needs equally sized cells",
         ShapeFunction::Classic => {
             "is not supported there (NairnMPM builds a tartan grid's padding for GIMP only)"
+        }
+        ShapeFunction::B2Cpdi => "needs equally sized cells",
+        ShapeFunction::LCpdi | ShapeFunction::QCpdi => {
+            "is not supported there yet in fmpm (NairnMPM allows it)"
         }
     };
     Err(ModelError::Unsupported(format!(

@@ -8,14 +8,21 @@
 //! The gradient is ∂S/∂x_a = (dS_a/dt)(2/h_a) Π_{b≠a} S_b.
 //!
 //! On a tartan grid (unequal cells) uGIMP becomes [`tartan_gimp`], with the natural coordinates
-//! and widths of the particle's actual cell and its neighbours.
+//! and widths of the particle's actual cell and its neighbours. Axisymmetric analyses add a
+//! hoop factor per node ([`axisymmetric`]).
 //!
-//! Later families (CPDI) plug in here: they fill the same buffers from a particle's corners.
+//! The CPDI families (lCPDI, qCPDI, B2CPDI, [`cpdi`]) are not tensor products: they sum weighted
+//! grid-function values over the nodes of the particle domain deformed by F, and merge the nodes
+//! the domain nodes share into one list.
 
-mod axisymmetric;
+pub mod axisymmetric;
+mod b2cpdi;
 mod b2gimp;
 mod b2spline;
 mod classic;
+pub mod cpdi;
+mod lcpdi;
+mod qcpdi;
 pub mod tartan_gimp;
 mod ugimp;
 
@@ -24,6 +31,9 @@ use crate::grid::RegularGrid;
 use crate::model::ShapeFunction;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+pub use cpdi::DomainNodeOutside;
 
 /// Natural coordinates of the four candidate nodes along one axis, relative to the cell, and
 /// their node offsets from the cell's lower node.
@@ -53,21 +63,40 @@ impl AxisWeights {
 }
 
 impl ShapeFunction {
-    /// The most nodes one particle can touch along one axis.
+    /// The most nodes one particle (undeformed families) or one CPDI domain node can touch along
+    /// one axis.
     pub fn nodes_per_axis(self) -> usize {
         match self {
-            ShapeFunction::Classic => 2,
-            ShapeFunction::UGimp | ShapeFunction::B2Spline => 3,
+            ShapeFunction::Classic | ShapeFunction::LCpdi | ShapeFunction::QCpdi => 2,
+            ShapeFunction::UGimp | ShapeFunction::B2Spline | ShapeFunction::B2Cpdi => 3,
             ShapeFunction::B2Gimp => 4,
         }
     }
 
+    /// The points where grid functions are sampled per particle in `dims` dimensions: the
+    /// CPDI domain nodes (4 or 8 corners, qCPDI's 9), or 1 for the undeformed families.
+    pub fn domain_nodes(self, dims: usize) -> usize {
+        match self {
+            ShapeFunction::LCpdi | ShapeFunction::B2Cpdi => 1 << dims,
+            ShapeFunction::QCpdi => 9,
+            _ => 1,
+        }
+    }
+
+    /// Buffer slots per particle: the most distinct nodes a particle can include in `dims`
+    /// dimensions, (domain nodes) × (nodes per axis)^dims, whatever the domain's deformation.
+    pub fn stride(self, dims: usize) -> usize {
+        self.domain_nodes(dims) * self.nodes_per_axis().pow(dims as u32)
+    }
+
     /// 1D weights at natural coordinate `xi` ∈ [−1, 1] for a particle of natural half-width
-    /// `ell` (= 1/n for n points per cell side).
+    /// `ell` (= 1/n for n points per cell side). The CPDI families are no tensor product of a
+    /// 1D function: they give no weights here.
     #[inline(always)]
     pub fn axis_weights(self, xi: f64, ell: f64) -> AxisWeights {
         let mut w = AxisWeights::default();
         match self {
+            ShapeFunction::LCpdi | ShapeFunction::QCpdi | ShapeFunction::B2Cpdi => {}
             ShapeFunction::Classic => {
                 for &(node, off) in &CANDIDATES[1..3] {
                     let (s, ds) = classic::weight(xi, node);
@@ -81,7 +110,10 @@ impl ShapeFunction {
                         ShapeFunction::UGimp => ugimp::weight(t, ell),
                         ShapeFunction::B2Spline => b2spline::weight(t),
                         ShapeFunction::B2Gimp => b2gimp::weight(t, ell),
-                        ShapeFunction::Classic => unreachable!("handled above"),
+                        ShapeFunction::Classic
+                        | ShapeFunction::LCpdi
+                        | ShapeFunction::QCpdi
+                        | ShapeFunction::B2Cpdi => unreachable!("handled above"),
                     };
                     if let Some((s, ds)) = included {
                         w.push(off, s, ds);
@@ -110,11 +142,36 @@ pub struct ShapeBuffers<D: Dim> {
     pub hoop: Vec<f64>,
 }
 
+/// What the shape layer needs of the method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapeOptions {
+    /// The family.
+    pub family: ShapeFunction,
+    /// CPDI truncation radius ρ in cell units (`<CPDIrcrit>`), `None` for none.
+    pub cpdi_rcrit: Option<f64>,
+}
+
+impl From<ShapeFunction> for ShapeOptions {
+    fn from(family: ShapeFunction) -> Self {
+        ShapeOptions {
+            family,
+            cpdi_rcrit: None,
+        }
+    }
+}
+
+/// A CPDI particle domain node has left the grid (the run stops).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DomainLeftGrid {
+    /// The lowest-numbered such particle (0-based).
+    pub particle: usize,
+}
+
 impl<D: Dim> ShapeBuffers<D> {
-    /// Buffers for `n` particles with shape family `shape`; `axisymmetric` adds the hoop
-    /// factors.
+    /// Buffers for `n` particles with shape family `shape` ([`ShapeFunction::stride`] slots
+    /// each); `axisymmetric` adds the hoop factors.
     pub fn new(shape: ShapeFunction, n: usize, axisymmetric: bool) -> Self {
-        let stride = shape.nodes_per_axis().pow(D::N as u32);
+        let stride = shape.stride(D::N);
         ShapeBuffers {
             stride,
             count: vec![0; n],
@@ -149,13 +206,14 @@ impl<D: Dim> ShapeBuffers<D> {
     }
 
     /// Fills the buffers for every particle from its start-of-step position, cell, half-size
-    /// and deformation gradient (the domain CPDI families need).
+    /// and deformation gradient (the domain CPDI families need). Fails when a CPDI domain node
+    /// lies outside the grid, naming the lowest such particle whatever the thread count.
     pub fn compute(
         &mut self,
-        shape: ShapeFunction,
+        options: ShapeOptions,
         grid: &RegularGrid<D>,
         particles: &ParticleSet<D>,
-    ) {
+    ) -> Result<(), DomainLeftGrid> {
         let stride = self.stride;
         let domain = |p: usize| ParticleDomain {
             position: &particles.position[p],
@@ -163,6 +221,7 @@ impl<D: Dim> ShapeBuffers<D> {
             half_size: &particles.half_size[p],
             def_grad: &particles.def_grad[p],
         };
+        let first_outside = AtomicUsize::new(usize::MAX);
         let parts = self
             .count
             .par_iter_mut()
@@ -173,13 +232,20 @@ impl<D: Dim> ShapeBuffers<D> {
             .with_min_len(256);
         if self.hoop.is_empty() {
             parts.for_each(|(p, (((count, nodes), s), g))| {
-                *count = particle_shape::<D>(shape, grid, &domain(p), nodes, s, g) as u16;
+                *count = match particle_shape::<D>(options, grid, &domain(p), nodes, s, g) {
+                    Ok(k) => k as u16,
+                    Err(DomainNodeOutside) => {
+                        first_outside.fetch_min(p, Ordering::Relaxed);
+                        0
+                    }
+                };
             });
         } else {
+            // Axisymmetric analyses allow Classic and uGIMP only (validated).
             parts.zip(self.hoop.par_chunks_mut(stride)).for_each(
                 |((p, (((count, nodes), s), g)), hoop)| {
                     *count = axisymmetric::particle_shape::<D>(
-                        shape,
+                        options.family,
                         grid,
                         &domain(p),
                         nodes,
@@ -189,6 +255,10 @@ impl<D: Dim> ShapeBuffers<D> {
                     ) as u16;
                 },
             );
+        }
+        match first_outside.into_inner() {
+            usize::MAX => Ok(()),
+            particle => Err(DomainLeftGrid { particle }),
         }
     }
 }
@@ -206,24 +276,39 @@ pub struct ParticleDomain<'a, D: Dim> {
     pub def_grad: &'a [f64; 9],
 }
 
-/// Computes one particle's nodes, S and G; returns the node count. On a tartan grid this is
-/// [`tartan_gimp::particle_shape`] (the only family allowed there).
+/// Computes one particle's nodes, S and G into slices of [`ShapeFunction::stride`] entries;
+/// returns the node count, or an error when a CPDI domain node is outside the grid. On a tartan
+/// grid uGIMP is [`tartan_gimp::particle_shape`].
 #[inline]
 pub fn particle_shape<D: Dim>(
-    shape: ShapeFunction,
+    options: ShapeOptions,
     grid: &RegularGrid<D>,
     particle: &ParticleDomain<'_, D>,
     nodes: &mut [u32],
     s_out: &mut [f64],
     g_out: &mut [D::Vector],
-) -> usize {
+) -> Result<usize, DomainNodeOutside> {
+    let shape = options.family;
+    if shape.is_cpdi() {
+        return cpdi::particle_shape(
+            shape,
+            options.cpdi_rcrit,
+            grid,
+            particle,
+            nodes,
+            s_out,
+            g_out,
+        );
+    }
     if let Some(tartan) = &grid.tartan {
         debug_assert_eq!(
             shape,
             ShapeFunction::UGimp,
             "validated: uGIMP only on tartan"
         );
-        return tartan_gimp::particle_shape(grid, tartan, particle, nodes, s_out, g_out);
+        return Ok(tartan_gimp::particle_shape(
+            grid, tartan, particle, nodes, s_out, g_out,
+        ));
     }
     let x = particle.position;
     // The cell from the position, with the same arithmetic "Reset Elements" used to find it
@@ -241,7 +326,9 @@ pub fn particle_shape<D: Dim>(
         axes[a] = shape.axis_weights(xi, ell);
         scale[a] = 2.0 / grid.h[a];
     }
-    tensor_product::<D>(grid, &idx, &axes, &scale, nodes, s_out, g_out)
+    Ok(tensor_product::<D>(
+        grid, &idx, &axes, &scale, nodes, s_out, g_out,
+    ))
 }
 
 /// S_ip = Π_a s_a and G_ip,a = (ds_a/dξ)·scale_a·Π_{b≠a} s_b over the included nodes of every

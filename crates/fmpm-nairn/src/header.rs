@@ -7,7 +7,7 @@ use crate::units::{consistent_system, Units};
 use crate::xml::{name, Ctx, Result};
 use fmpm::model::{
     Analysis, GlobalQuantity, GlobalQuantitySpec, LeaveLimit, Model, OutputUnits, QuantityFilter,
-    ShapeFunction, StrainUpdate,
+    RestartScaling, ShapeFunction, StrainUpdate,
 };
 use roxmltree::Node;
 
@@ -123,10 +123,12 @@ fn read_analysis(ctx: &Ctx, c: Node) -> Result<Analysis> {
 }
 
 /// MPMHeader elements that are read into the model.
-const MPM_HEADER_CHILDREN: [&str; 22] = [
+const MPM_HEADER_CHILDREN: [&str; 24] = [
     "MaxTime",
     "TimeStep",
     "TimeFactor",
+    "TransTimeFactor",
+    "RestartScaling",
     "Timing",
     "ArchiveTime",
     "ArchiveRoot",
@@ -154,8 +156,6 @@ fn mpm_header_unsupported(element: &str) -> Option<&'static str> {
         "DeleteLimit" => "<DeleteLimit> (deleting particles with non-finite values)",
         "TrackGradV" => "<TrackGradV> (use <TrackParticleSpin/> for velocity-gradient tracking)",
         "ExtrapolateRigid" => "<ExtrapolateRigid> (rigid materials)",
-        "RestartScaling" => "time-step restarting (<RestartScaling>)",
-        "TransTimeFactor" => "<TransTimeFactor> (transport time step)",
         "CPDIrcrit" => "<CPDIrcrit> (CPDI shape functions)",
         "FirstArchiveTime" | "ArchiveGroup" => "archive groups and a first archive time",
         "ExactTractions" => "<ExactTractions> (traction BCs)",
@@ -187,6 +187,8 @@ pub(crate) fn read_mpm_header<'a, 'i>(
             "MaxTime"
                 | "TimeStep"
                 | "TimeFactor"
+                | "TransTimeFactor"
+                | "RestartScaling"
                 | "ArchiveTime"
                 | "ArchiveRoot"
                 | "GlobalArchiveTime"
@@ -209,12 +211,17 @@ pub(crate) fn read_mpm_header<'a, 'i>(
             "MaxTime" => model.timing.max_time = time_value(ctx, c, false)?,
             "TimeStep" => model.timing.time_step = Some(time_value(ctx, c, true)?),
             "TimeFactor" => model.timing.cfl_factor = cfl(ctx, c, None)?,
+            "TransTimeFactor" => model.timing.transport_factor = trans_cfl(ctx, c, None)?,
+            "RestartScaling" => model.timing.restart = Some(read_restart_scaling(ctx, c)?),
             "Timing" => {
-                ctx.check_attributes(c, &["CFL", "step", "max", "units"])?;
+                ctx.check_attributes(c, &["CFL", "TransCFL", "step", "max", "units"])?;
                 ctx.expect_empty_content(c)?;
                 let scale = ctx.time_scale(c)?;
                 if c.attribute("CFL").is_some() {
                     model.timing.cfl_factor = cfl(ctx, c, Some("CFL"))?;
+                }
+                if c.attribute("TransCFL").is_some() {
+                    model.timing.transport_factor = trans_cfl(ctx, c, Some("TransCFL"))?;
                 }
                 if let Some(step) = ctx.attr_f64(c, "step")? {
                     if step <= 0.0 {
@@ -372,6 +379,53 @@ fn cfl(ctx: &Ctx, c: Node, attr: Option<&str>) -> Result<f64> {
         ));
     }
     Ok(v)
+}
+
+/// The transport Courant factor F (`TransTimeFactor`, `Timing TransCFL`): 0 < F < 1
+/// (`mpm-methods-and-simulation-timing.md`: "The entered F must be less then 1.0").
+fn trans_cfl(ctx: &Ctx, c: Node, attr: Option<&str>) -> Result<f64> {
+    let v = match attr {
+        None => ctx.text_f64(c, &[])?,
+        Some(a) => ctx.req_f64(c, a)?,
+    };
+    if !(v > 0.0 && v < 1.0) {
+        return Err(ctx.error(
+            c,
+            attr,
+            format!("expected a transport Courant factor between 0 and 1 (exclusive), found {v}"),
+        ));
+    }
+    Ok(v)
+}
+
+/// `<RestartScaling CFL="φ">s</RestartScaling>`: s as given (signed; the engine resolves |s|
+/// > 1 to 0.5, s < 0 to verbose and |s| ≤ 1e-6 to off), φ > 0 (default 0.5).
+fn read_restart_scaling(ctx: &mut Ctx, c: Node) -> Result<RestartScaling> {
+    let scaling = ctx.text_f64(c, &["CFL"])?;
+    if scaling.abs() <= 1e-6 {
+        ctx.warn(c, None, "|scaling| ≤ 1e-6 leaves time-step restarting off");
+    } else if scaling.abs() > 1.0 {
+        ctx.warn(
+            c,
+            None,
+            format!("|{scaling}| > 1 is replaced by 0.5 (as NairnMPM does), keeping the sign"),
+        );
+    }
+    let cfl = match ctx.attr_f64(c, "CFL")? {
+        None => RestartScaling::DEFAULT_CFL,
+        Some(v) if v > 0.0 => v,
+        Some(v) => {
+            return Err(ctx.error(
+                c,
+                Some("CFL"),
+                format!(
+                    "expected the allowed nodal travel per step as a positive fraction of the \
+                     smallest cell side, found {v}"
+                ),
+            ))
+        }
+    };
+    Ok(RestartScaling { scaling, cfl })
 }
 
 fn points_per_cell(ctx: &Ctx, c: Node, dims: usize) -> Result<usize> {

@@ -39,7 +39,7 @@
 //! | `Damping`/`PDamping` `function` | `t` in ms, value 1/s | | `time_scale` 1e3, `value_scale` 1 |
 //! | `FeedbackDamping`/`PFeedbackDamping` gain (Q⁻¹) | 1/mm² | 1/mm² | ×1 |
 //! | `FeedbackDamping`/`PFeedbackDamping` `target` | `t` in ms, value µJ | nJ | `time_scale` 1e3, `value_scale` 1e3 |
-//! | PeriodicXPIC `periodicTime` | ms | s | ×1e-3 |
+//! | PeriodicXPIC `periodicTime`, AdjustTimeStep `adjustTime` | ms | s | ×1e-3 |
 //!
 //! With `<ConsistentUnits>` every factor in the table is 1, except that `units` attributes still
 //! convert (time to seconds, length to mm, as NairnMPM does, with a warning when the consistent
@@ -57,6 +57,8 @@
 //! | `MPMHeader/MaxTime`, `Timing max` | `timing.max_time` |
 //! | `MPMHeader/TimeStep`, `Timing step` | `timing.time_step` |
 //! | `MPMHeader/TimeFactor`, `Timing CFL` | `timing.cfl_factor` |
+//! | `MPMHeader/TransTimeFactor`, `Timing TransCFL` | `timing.transport_factor` (0 < F < 1; no effect until fmpm has transport) |
+//! | `MPMHeader/RestartScaling CFL` | `timing.restart` [`RestartScaling`](fmpm::model::RestartScaling): `scaling` = the text s as given (signed; a warning when \|s\| ≤ 1e-6, which is off, or \|s\| > 1, which becomes 0.5), `cfl` = φ > 0 (default 0.5); needs USL± (`MPMMethod` 3), else the engine stops before step 1 |
 //! | `MPMHeader/ArchiveTime` | [`Model::archive_time`](fmpm::Model::archive_time) |
 //! | `MPMHeader/ArchiveRoot` | [`Model::archive_root`](fmpm::Model::archive_root) |
 //! | `MPMHeader/GlobalArchiveTime` | `global_archive.interval` |
@@ -90,10 +92,13 @@
 //! | `Gravity/BodyXForce`, `BodyYForce`, `BodyZForce` | [`Model::gravity`](fmpm::Model::gravity) |
 //! | `CustomTasks/Schedule name='PeriodicXPIC'` with `Parameter name=` `FMPMOrder` or `XPICOrder` (exactly one ≥ 1), `periodicSteps`, `periodicCFL`, `periodicTime`, `verbose` | [`Model::custom_tasks`](fmpm::Model::custom_tasks) [`CustomTask::PeriodicXpic`](fmpm::model::CustomTask::PeriodicXpic): `update` `Fmpm`/`Xpic { order }`; `schedule` `Steps(n)` if periodicSteps > 0, else `Cfl` if periodicCFL > 0, else `Time` if periodicTime > 0, else an error; `verbose` ≠ 0. Integers are read as C's `%d` ("2.7" → 2, with a warning) |
 //! | PeriodicXPIC `DynamicConverge`, `periodicSteps/Time/CFL` + `Conduction` or `Diffusion#` | validated as numbers, not stored; a warning (transport FMPM takes effect once fmpm has transport) |
+//! | `CustomTasks/Schedule name='AdjustTimeStep'` (at most one) with `Parameter name=` `adjustTime`, `maxIncrease`, `velocityCFL`, `verbose` | [`CustomTask::AdjustTimeStep`](fmpm::model::CustomTask::AdjustTimeStep) ([`AdjustTimeStep`](fmpm::model::AdjustTimeStep)): `interval` = adjustTime if ≥ 0 (else at particle-archive steps), `max_increase` = maxIncrease if > 0, `velocity_cfl` = velocityCFL if > 0, `report_ratio` = none for verbose ≤ 0.99, 2 below 1.01, else verbose |
+//! | AdjustTimeStep `checkTransportTimeStep` | read as an integer, not stored; a warning (no transport time step yet) |
 //!
 //! Rejected as "not supported yet" (among others): axisymmetric analyses, CPDI and Finite GIMP,
 //! the removed `PIC` damping attribute and `<XPIC>` (schedule the PeriodicXPIC custom task
-//! instead), every custom task other than PeriodicXPIC, a second PeriodicXPIC task, skewed and
+//! instead), every custom task other than PeriodicXPIC and AdjustTimeStep, a second PeriodicXPIC
+//! task, skewed and
 //! silent BCs, temperature/concentration BCs and fluxes, traction BCs, heat
 //! conduction (`<Thermal>`), diffusion, cracks, multimaterial mode, tartan and explicit meshes,
 //! material types other than 1 and 8, rotated and image bodies.

@@ -1,5 +1,6 @@
 //! `<CustomTasks>`: the PeriodicXPIC task (spec `periodicxpic-custom-task.md`;
-//! `fmpm-algorithm-notes.md` §7.1–7.3, §12.7). Other tasks are "not supported yet".
+//! `fmpm-algorithm-notes.md` §7.1–7.3, §12.7) and the AdjustTimeStep task
+//! (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §4.3). Other tasks are "not supported yet".
 //!
 //! ```xml
 //! <CustomTasks>
@@ -10,7 +11,21 @@
 //! </CustomTasks>
 //! ```
 //!
-//! Resolution, as NairnMPM's `PeriodicXPIC::Finalize`: exactly one of `FMPMOrder` and
+//! ```xml
+//! <CustomTasks>
+//!   <Schedule name='AdjustTimeStep'>
+//!     <Parameter name='adjustTime'>0.05</Parameter>   <!-- ms in Legacy units -->
+//!     <Parameter name='maxIncrease'>0.5</Parameter>
+//!   </Schedule>
+//! </CustomTasks>
+//! ```
+//!
+//! AdjustTimeStep, as NairnMPM reads it: `adjustTime` counts when ≥ 0 (ms in Legacy units,
+//! the consistent time unit otherwise), `maxIncrease` and `velocityCFL` when > 0, `verbose`
+//! when > 0.99 (below 1.01 it means a report ratio of 2); `checkTransportTimeStep` is read and
+//! has no effect without transport. At most one AdjustTimeStep task.
+//!
+//! PeriodicXPIC resolution, as NairnMPM's `PeriodicXPIC::Finalize`: exactly one of `FMPMOrder` and
 //! `XPICOrder` must be ≥ 1; a positive `periodicSteps` wins over the time settings, and a
 //! positive `periodicCFL` wins over `periodicTime`; a value ≤ 0 means "not given". Integer
 //! parameters are read as C's `%d` does (the leading integer: "2.7" is 2), with a warning when
@@ -18,7 +33,7 @@
 
 use crate::coords::parse_number;
 use crate::xml::{name, Ctx, Result};
-use fmpm::model::{CustomTask, Model, ParticleUpdate, PeriodicXpic, XpicSchedule};
+use fmpm::model::{AdjustTimeStep, CustomTask, Model, ParticleUpdate, PeriodicXpic, XpicSchedule};
 use roxmltree::Node;
 
 /// Reads `<CustomTasks>` into [`Model::custom_tasks`].
@@ -33,6 +48,23 @@ pub(crate) fn read_custom_tasks<'a, 'i>(
             return Err(ctx.unknown_element(c, &["Schedule"]));
         }
         let task = ctx.req_attr(c, "name")?;
+        if task == "AdjustTimeStep" {
+            ctx.check_attributes(c, &["name"])?;
+            if model
+                .custom_tasks
+                .iter()
+                .any(|t| matches!(t, CustomTask::AdjustTimeStep(_)))
+            {
+                return Err(ctx.error(
+                    c,
+                    Some("name"),
+                    "a second AdjustTimeStep task; NairnMPM allows only one",
+                ));
+            }
+            let task = read_adjust_time_step(ctx, c)?;
+            model.custom_tasks.push(CustomTask::AdjustTimeStep(task));
+            continue;
+        }
         if task != "PeriodicXPIC" {
             return Err(ctx.unsupported(c, Some("name"), format!("custom task {task}")));
         }
@@ -226,6 +258,79 @@ fn read_periodic_xpic<'a, 'i>(
         schedule: schedule_kind,
         verbose,
     })
+}
+
+/// AdjustTimeStep parameter names, for messages.
+const ADJUST_PARAMETERS: &str =
+    "adjustTime, maxIncrease, velocityCFL, verbose, checkTransportTimeStep";
+
+fn read_adjust_time_step<'a, 'i>(
+    ctx: &mut Ctx<'a, 'i>,
+    schedule: Node<'a, 'i>,
+) -> Result<AdjustTimeStep> {
+    let mut task = AdjustTimeStep {
+        interval: None,
+        max_increase: None,
+        velocity_cfl: None,
+        report_ratio: None,
+    };
+    let mut seen: Vec<&str> = Vec::new();
+    for c in ctx.children(schedule)? {
+        if name(c) != "Parameter" {
+            return Err(ctx.unknown_element(c, &["Parameter"]));
+        }
+        ctx.check_attributes(c, &["name"])?;
+        let p = ctx.req_attr(c, "name")?.trim();
+        if seen.contains(&p) {
+            ctx.warn(
+                c,
+                Some("name"),
+                format!("'{p}' given more than once; the last one is used"),
+            );
+        }
+        seen.push(p);
+        match p {
+            // Alternative time units, as periodicTime.
+            "adjustTime" => {
+                let t = number_parameter(ctx, c)? * ctx.units.bc_time();
+                task.interval = (t >= 0.0).then_some(t);
+            }
+            "maxIncrease" => {
+                task.max_increase = Some(number_parameter(ctx, c)?).filter(|q| *q > 0.0)
+            }
+            "velocityCFL" => {
+                task.velocity_cfl = Some(number_parameter(ctx, c)?).filter(|v| *v > 0.0)
+            }
+            "verbose" => {
+                let v = number_parameter(ctx, c)?;
+                task.report_ratio = if v <= 0.99 {
+                    None
+                } else if v < 1.01 {
+                    Some(2.0)
+                } else {
+                    Some(v)
+                };
+            }
+            "checkTransportTimeStep" => {
+                int_parameter(ctx, c)?;
+                ctx.warn(
+                    c,
+                    Some("name"),
+                    "checkTransportTimeStep has no effect: fmpm has no transport time step yet",
+                );
+            }
+            _ => {
+                return Err(ctx.error(
+                    c,
+                    Some("name"),
+                    format!(
+                    "unknown AdjustTimeStep parameter '{p}'; expected one of {ADJUST_PARAMETERS}"
+                ),
+                ))
+            }
+        }
+    }
+    Ok(task)
 }
 
 /// A number parameter.

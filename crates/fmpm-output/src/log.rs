@@ -150,6 +150,28 @@ pub fn setup_text<D: Dim>(model: &Model, sim: &Simulation<D>, ctx: &RunContext) 
                     x.update.describe()
                 );
             }
+            CustomTask::AdjustTimeStep(a) => {
+                let when = match a.interval {
+                    Some(t) => format!("every {}", u(t * scale.time, l.time)),
+                    None => "with each particle archive".to_string(),
+                };
+                let mut extras = Vec::new();
+                if let Some(q) = a.max_increase {
+                    extras.push(format!("increases at most {}%", format_g(100.0 * q)));
+                }
+                if let Some(cv) = a.velocity_cfl {
+                    extras.push(format!("velocity CFL {}", format_g(cv)));
+                }
+                if let Some(r) = a.report_ratio {
+                    extras.push(format!("reports {}X changes", format_g(r)));
+                }
+                let extras = if extras.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", extras.join(", "))
+                };
+                let _ = writeln!(w, "Custom task:      AdjustTimeStep, {when}{extras}");
+            }
         }
     }
     let _ = writeln!(
@@ -327,8 +349,42 @@ pub fn setup_text<D: Dim>(model: &Model, sim: &Simulation<D>, ctx: &RunContext) 
         format_g(model.timing.cfl_factor),
         model.timing.time_step.map_or("not given".to_string(), t)
     );
+    let _ = writeln!(
+        w,
+        "TransTimeFactor:  {} (no effect without transport)",
+        format_g(model.timing.transport_factor)
+    );
+    match &sim.time_control.restart {
+        Some(r) => {
+            let _ = writeln!(
+                w,
+                "Restart steps:    when a node travels more than {} x the smallest cell ({}) in a step; rescale dt by {}{} (USL only)",
+                format_g(r.cfl),
+                u(r.max_travel, l.length),
+                format_g(r.factor),
+                if r.verbose { ", verbose" } else { "" }
+            );
+        }
+        None => {
+            let _ = writeln!(w, "Restart steps:    off");
+        }
+    }
     let _ = writeln!(w, "MaxTime:          {}", t(c.max_time));
-    let _ = writeln!(w, "Expected steps:   {}", expected_steps(c));
+    let _ = writeln!(
+        w,
+        "Expected steps:   {}{}",
+        expected_steps(c),
+        if sim.time_control.restart.is_some()
+            || sim
+                .tasks
+                .iter()
+                .any(|t| matches!(t, fmpm::tasks::Task::AdjustTimeStep(_)))
+        {
+            " (at this dt; restarts and AdjustTimeStep change it)"
+        } else {
+            ""
+        }
+    );
 
     let a = &sim.archive;
     let every = |v: Option<f64>, none: &str| match v {
@@ -429,6 +485,24 @@ pub fn report_text<D: Dim>(sim: &Simulation<D>, wall: Duration, outcome: &RunOut
                 sim.clock.step
             );
         }
+    }
+    let tc = &sim.time_control;
+    if tc.restart.is_some() {
+        let _ = writeln!(
+            s,
+            "Restarted steps:  {} ({} restarts in all)",
+            tc.restarted_steps, tc.restarts
+        );
+    }
+    if let Some((lo, hi)) = tc.dt_range.filter(|(lo, hi)| lo != hi) {
+        let dt = |v: f64| OutputScale::with_unit(format_g(v * scale.time), scale.labels.time);
+        let _ = writeln!(
+            s,
+            "Time step range:  {} to {} (max/min {})",
+            dt(lo),
+            dt(hi),
+            format_g(hi / lo)
+        );
     }
     let _ = writeln!(s, "Wall time:        {:.3} s", wall.as_secs_f64());
     let _ = writeln!(

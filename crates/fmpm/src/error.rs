@@ -57,6 +57,19 @@ pub enum RunError {
         /// Time at the start of the step.
         time: f64,
     },
+    /// A step still failed the restart test after the most restarts allowed
+    /// (`<RestartScaling>`; `nairnmpm-behaviour-cpdi-axisym-tartan.md` §4.2).
+    #[error("Current time step still fails after {restarts} restarts (step {step}, t = {time:e}, last time step {dt:e})")]
+    RestartFailed {
+        /// Restarts done in the step.
+        restarts: u32,
+        /// Step number.
+        step: u64,
+        /// Time at the start of the step.
+        time: f64,
+        /// The time step of the last try.
+        dt: f64,
+    },
     /// An archive could not be written.
     #[error("archive: {0}")]
     Archive(String),

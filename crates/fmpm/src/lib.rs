@@ -16,11 +16,21 @@
 //! 3. [`step::post_extrapolation`]
 //! 4. [`step::update_strains_first`]
 //! 5. [`step::extrapolate_grid_forces`]
-//! 6. [`step::post_force_extrapolation`]
+//! 6. [`step::post_force_extrapolation`] (ends with the restart test of `<RestartScaling>`:
+//!    a step whose nodal travel is too large starts again at 1 with a smaller Δt)
 //! 7. [`step::update_momenta`]
 //! 8. [`step::update_particles`]
 //! 9. [`step::update_strains_last`]
-//! 10. [`step::reset_elements`]
+//! 10. [`step::run_custom_tasks`] (PeriodicXPIC, AdjustTimeStep)
+//! 11. [`step::reset_elements`]
+//!
+//! ## Time-step control
+//!
+//! Δt starts at the CFL value (or a smaller `TimeStep`). Restarting ([`timing`]) only ever
+//! lowers it, in the step that needs it; the AdjustTimeStep task
+//! ([`tasks::AdjustTimeStepTask`]) sets it from the particles' wave speeds and velocities at
+//! its due steps, raising it by at most its `maxIncrease`. Each step ends at t_n + Δt with the
+//! Δt it leaves; [`timing::TimeStepControl`] counts restarts for the run report.
 //!
 //! ## Dimensions
 //!
@@ -46,6 +56,7 @@ pub mod simulation;
 pub mod step;
 pub mod strain;
 pub mod tasks;
+pub mod timing;
 pub mod update;
 
 pub use dim::{Dim, D2, D3};

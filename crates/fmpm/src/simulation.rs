@@ -16,7 +16,8 @@ use crate::model::{
 use crate::model::{CustomTask, ParticleUpdate};
 use crate::particles::ParticleSet;
 use crate::shape::ShapeBuffers;
-use crate::tasks::{PeriodicXpicTask, Task};
+use crate::tasks::{AdjustTimeStepTask, PeriodicXpicTask, Task};
+use crate::timing::{TimeStepControl, TimeUnit};
 
 /// The method options the time step reads, resolved from the model.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,6 +45,16 @@ pub struct Clock {
     pub dt: f64,
     /// The run continues while `time <= max_time`.
     pub max_time: f64,
+}
+
+/// When the next archives are due (the run loop's schedule, `nairnmpm-behaviour.md` §5.2, §7.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArchiveSchedule {
+    /// The next particle-archive time (∞ without `ArchiveTime`); AdjustTimeStep without
+    /// `adjustTime` adjusts in the step that reaches it.
+    pub next_particle: f64,
+    /// The next global-archive time (with `GlobalArchiveTime`).
+    pub next_global: f64,
 }
 
 /// What is archived and how (output layers read this).
@@ -150,6 +161,10 @@ pub struct Simulation<D: Dim> {
     pub gravity: D::Vector,
     /// Time and steps.
     pub clock: Clock,
+    /// Restarting steps, and the record of restarts and time steps for the run report.
+    pub time_control: TimeStepControl,
+    /// When the next archives are due.
+    pub schedule: ArchiveSchedule,
     /// Stage timers.
     pub timers: StageTimers,
     /// Particles that have left the grid so far.
@@ -279,10 +294,31 @@ impl<D: Dim> Simulation<D> {
         let bcs = GridBcs::new(&grid, &model.velocity_bcs, &symmetry)?;
         let loads = ParticleLoads::new(&particles, &model.particle_loads)?;
         let (dt, cfl_one_step) = time_step(model, &grid, &particles, &materials)?;
+        let time_control = TimeStepControl::new(
+            &model.timing,
+            method.strain_update,
+            grid.min_cell_size(),
+            &model.output_units,
+        )?;
         let mut tasks = Vec::new();
         let mut max_order = 0;
         for task in &model.custom_tasks {
             match task {
+                CustomTask::AdjustTimeStep(spec) => {
+                    if tasks.iter().any(|t| matches!(t, Task::AdjustTimeStep(_))) {
+                        return Err(ModelError::invalid(
+                            "AdjustTimeStep",
+                            "Only one AdjustTimeStepTask allowed in a simulation (as in NairnMPM)",
+                        ));
+                    }
+                    validate_adjust_time_step(spec)?;
+                    tasks.push(Task::AdjustTimeStep(AdjustTimeStepTask::new(
+                        *spec,
+                        model.timing.cfl_factor,
+                        grid.min_cell_size(),
+                        TimeUnit::new(&model.output_units),
+                    )));
+                }
                 CustomTask::PeriodicXpic(spec) => {
                     let order = spec.update.order();
                     if order == 0 || spec.update == ParticleUpdate::Flip {
@@ -333,6 +369,11 @@ impl<D: Dim> Simulation<D> {
                 dt,
                 max_time: model.timing.max_time,
             },
+            time_control,
+            schedule: ArchiveSchedule {
+                next_particle: archive.particle_interval.unwrap_or(f64::INFINITY),
+                next_global: 0.0,
+            },
             timers: StageTimers::default(),
             left_grid: 0,
             leave_limit,
@@ -345,8 +386,9 @@ impl<D: Dim> Simulation<D> {
                 .collect(),
             description: model.description.clone(),
         };
-        // The decision for step 1 is made at setup, with t = 0.
-        crate::step::run_custom_tasks(
+        // The decision for step 1 is made at setup, with t = 0 (AdjustTimeStep does nothing
+        // then).
+        crate::step::choose_next_method(
             &mut sim.tasks,
             &mut sim.update,
             &mut sim.notices,
@@ -360,39 +402,57 @@ impl<D: Dim> Simulation<D> {
     /// reaches the next multiple of `ArchiveTime`, and at the last step; a global row after each
     /// step whose end time is past the next multiple of `GlobalArchiveTime`, and at the last step.
     /// The last step is the first one whose end time exceeds `MaxTime`.
+    ///
+    /// Each step ends at t_n + Δt with the Δt it leaves in the clock: a restarted step with its
+    /// reduced Δt, a step in which AdjustTimeStep ran with the new one
+    /// (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §4.2–4.3); the archive times themselves do
+    /// not depend on Δt. When a step still fails after five restarts, the unchanged state is
+    /// archived as the last one at t_n + Δt (the last, reduced Δt) before the error returns, as
+    /// NairnMPM does; the clock then still holds the failed step's start time.
     pub fn run(&mut self, sink: &mut dyn ArchiveSink<D>) -> Result<(), RunError> {
         let archive_err = RunError::Archive;
         sink.particle_archive(self).map_err(archive_err)?;
         if self.archive.global_interval.is_none() {
             sink.global_row(self).map_err(archive_err)?;
         }
-        let mut next_particle = self.archive.particle_interval.unwrap_or(f64::INFINITY);
-        let mut next_global = 0.0;
         while self.clock.time <= self.clock.max_time {
-            crate::step::step(self)?;
+            if let Err(e) = crate::step::step(self) {
+                if matches!(e, RunError::RestartFailed { .. }) {
+                    // The archives carry t_n + Δt; the clock keeps the failed step's start.
+                    let start = self.clock.time;
+                    self.clock.time += self.clock.dt;
+                    let archived = sink
+                        .particle_archive(self)
+                        .and_then(|()| sink.global_row(self));
+                    self.clock.time = start;
+                    archived.map_err(archive_err)?;
+                }
+                return Err(e);
+            }
             self.clock.time += self.clock.dt;
+            self.time_control.record_step(self.clock.dt);
             let last = self.clock.time > self.clock.max_time;
-            let particle_due = last || self.clock.time >= next_particle;
+            let next = &mut self.schedule;
+            let reached = self.clock.time >= next.next_particle;
+            let particle_due = last || reached;
+            if let (true, Some(t)) = (reached, self.archive.particle_interval) {
+                next.next_particle += t;
+            }
+            let global_due = match self.archive.global_interval {
+                Some(interval) => {
+                    let due = self.clock.time > next.next_global;
+                    if due {
+                        next.next_global += interval;
+                    }
+                    due || last
+                }
+                None => particle_due,
+            };
             if particle_due {
                 sink.particle_archive(self).map_err(archive_err)?;
-                if let Some(t) = self.archive.particle_interval {
-                    if self.clock.time >= next_particle {
-                        next_particle += t;
-                    }
-                }
             }
-            match self.archive.global_interval {
-                Some(interval) => {
-                    let due = self.clock.time > next_global;
-                    if due || last {
-                        sink.global_row(self).map_err(archive_err)?;
-                    }
-                    if due {
-                        next_global += interval;
-                    }
-                }
-                None if particle_due => sink.global_row(self).map_err(archive_err)?,
-                None => {}
+            if global_due {
+                sink.global_row(self).map_err(archive_err)?;
             }
             sink.after_step(self);
         }
@@ -457,6 +517,36 @@ impl<D: Dim> Simulation<D> {
             0.0
         }
     }
+}
+
+/// AdjustTimeStep's values must be as [`crate::model::AdjustTimeStep`] documents them.
+fn validate_adjust_time_step(spec: &crate::model::AdjustTimeStep) -> Result<(), ModelError> {
+    let check = |name: &str, value: Option<f64>, ok: fn(f64) -> bool, expected: &str| match value {
+        Some(v) if !(v.is_finite() && ok(v)) => Err(ModelError::invalid(
+            format!("AdjustTimeStep {name}"),
+            format!("{v}: expected {expected}"),
+        )),
+        _ => Ok(()),
+    };
+    check("adjustTime", spec.interval, |t| t >= 0.0, "a time ≥ 0")?;
+    check(
+        "maxIncrease",
+        spec.max_increase,
+        |q| q > 0.0,
+        "a fraction > 0",
+    )?;
+    check(
+        "velocityCFL",
+        spec.velocity_cfl,
+        |c| c > 0.0,
+        "a Courant factor > 0",
+    )?;
+    check(
+        "verbose",
+        spec.report_ratio,
+        |r| r > 1.0,
+        "a report ratio > 1",
+    )
 }
 
 fn resolve_method(model: &Model) -> Result<Method, ModelError> {

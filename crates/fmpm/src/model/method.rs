@@ -187,15 +187,24 @@ impl Default for MethodOptions {
     }
 }
 
-/// Time step and end time.
+/// Time step and end time (`mpm-methods-and-simulation-timing.md`, "Theory: MPM Time Step";
+/// `nairnmpm-behaviour-cpdi-axisym-tartan.md` §4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Timing {
-    /// Courant factor C (`TimeFactor`, default 0.5).
+    /// Courant factor C (`TimeFactor`, `Timing CFL`; default 0.5).
     pub cfl_factor: f64,
     /// User time step, used only when smaller than the CFL step (`TimeStep`; default 1 s).
     pub time_step: Option<f64>,
     /// End time (`MaxTime`; default 1 s in NairnMPM).
     pub max_time: f64,
+    /// Transport Courant factor F, 0 < F < 1 (`TransTimeFactor`, `Timing TransCFL`; default
+    /// 0.5). It scales the transport limit Δt_T = F Δx_min²/(2κ_max) of the initial time step
+    /// and of AdjustTimeStep, so it has no effect until a transport task (conduction,
+    /// diffusion) is active, which fmpm does not have yet.
+    pub transport_factor: f64,
+    /// Restarting time steps whose nodal travel is too large (`<RestartScaling>`); `None` is
+    /// off (NairnMPM's default).
+    pub restart: Option<RestartScaling>,
 }
 
 impl Default for Timing {
@@ -204,6 +213,49 @@ impl Default for Timing {
             cfl_factor: 0.5,
             time_step: None,
             max_time: 1.0,
+            transport_factor: 0.5,
+            restart: None,
         }
+    }
+}
+
+/// `<RestartScaling CFL="φ">s</RestartScaling>`: restart a step whose implied nodal
+/// displacement exceeds φ Δx_min, with Δt scaled by |s|
+/// (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §4.2).
+///
+/// The numbers are kept as NairnMPM reads them: restarting is on when |s| > 1e-6; |s| is the
+/// factor on Δt, except that |s| > 1 becomes 0.5; s < 0 is the verbose mode (a line for each
+/// restart). Only USL+ and USL− can restart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestartScaling {
+    /// s, signed as given (the element text).
+    pub scaling: f64,
+    /// φ, the largest nodal travel in one step in units of the smallest cell side (`CFL`
+    /// attribute; default 0.5).
+    pub cfl: f64,
+}
+
+impl RestartScaling {
+    /// The `CFL` attribute's default φ.
+    pub const DEFAULT_CFL: f64 = 0.5;
+
+    /// True when restarting is on (|s| > 1e-6).
+    pub fn is_on(&self) -> bool {
+        self.scaling.abs() > 1e-6
+    }
+
+    /// The factor on Δt at each restart: |s|, or 0.5 when |s| > 1.
+    pub fn factor(&self) -> f64 {
+        let s = self.scaling.abs();
+        if s > 1.0 {
+            0.5
+        } else {
+            s
+        }
+    }
+
+    /// True for the verbose mode (s < 0).
+    pub fn verbose(&self) -> bool {
+        self.scaling < 0.0
     }
 }

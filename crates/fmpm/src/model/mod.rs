@@ -22,11 +22,11 @@ pub use geometry::{Axis, Geometry, Region};
 pub use grid::{AxisCells, AxisSpec, GridSpec};
 pub use materials::{LinearElastic, MaterialSpec, MooneyRivlin, UJOption};
 pub use method::{
-    Analysis, Damping, FeedbackDamping, MethodOptions, ShapeFunction, StrainUpdate, TimeFunction,
-    Timing,
+    Analysis, Damping, FeedbackDamping, MethodOptions, RestartScaling, ShapeFunction, StrainUpdate,
+    TimeFunction, Timing,
 };
 pub use regions::{Body, BodyShape, Hole, MaterialRegion};
-pub use tasks::{CustomTask, ParticleUpdate, PeriodicXpic, XpicSchedule};
+pub use tasks::{AdjustTimeStep, CustomTask, ParticleUpdate, PeriodicXpic, XpicSchedule};
 
 /// Everything that defines a run.
 #[derive(Debug, Clone, PartialEq)]

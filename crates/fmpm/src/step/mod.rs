@@ -8,11 +8,14 @@
 //!    when a strain update follows (USF, USAVG±).
 //! 4. [`update_strains_first`]: USF (Δt) and USAVG± (Δt/2) with v_i = p_i/m_i.
 //! 5. [`extrapolate_grid_forces`]: f_i = Σ [−m_p σ̃_p·G_ip + S_ip F_p].
-//! 6. [`post_force_extrapolation`]: restore p = p̂, add gravity, set BC forces (reactions).
+//! 6. [`post_force_extrapolation`]: restore p = p̂, add gravity, set BC forces (reactions);
+//!    with `<RestartScaling>`, test the nodal travel: when it is too large, Δt ← |s| Δt and the
+//!    step starts again at 1 ([`crate::timing`]).
 //! 7. [`update_momenta`]: p⁺ = p + f Δt, re-impose the BCs.
 //! 8. [`update_particles`]: FLIP, FMPM(k) or XPIC(k) velocity and position update (with damping).
 //! 9. [`update_strains_last`]: USAVG± (Δt/2) and USL± (Δt), "+" re-extrapolating momenta.
-//! 10. [`run_custom_tasks`]: PeriodicXPIC picks the next step's particle-update method.
+//! 10. [`run_custom_tasks`]: PeriodicXPIC picks the next step's particle-update method;
+//!     AdjustTimeStep sets the Δt that this step ends with and the next one uses.
 //! 11. [`reset_elements`]: find each particle's new cell; stop particles that left the grid.
 
 mod extrapolate_grid_forces;
@@ -32,9 +35,9 @@ pub use extrapolate_grid_forces::extrapolate_grid_forces;
 pub use extrapolate_mass_and_momentum::extrapolate_mass_and_momentum;
 pub use initialize::initialize;
 pub use post_extrapolation::post_extrapolation;
-pub use post_force_extrapolation::post_force_extrapolation;
+pub use post_force_extrapolation::{post_force_extrapolation, NodalTravel};
 pub use reset_elements::reset_elements;
-pub use run_custom_tasks::run_custom_tasks;
+pub use run_custom_tasks::{choose_next_method, run_custom_tasks};
 pub use update_momenta::update_momenta;
 pub use update_particles::update_particles;
 pub use update_strains_first::update_strains_first;
@@ -54,7 +57,8 @@ fn timed<T>(timers: &mut StageTimers, name: &'static str, f: impl FnOnce() -> T)
     out
 }
 
-/// One time step, in the order of the NairnMPM task list.
+/// One time step, in the order of the NairnMPM task list; stages 1–6 run again, with the
+/// smaller Δt, whenever the restart test fails.
 pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
     let Simulation {
         particles: pts,
@@ -71,6 +75,8 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         loads,
         gravity,
         clock,
+        time_control: tc,
+        schedule,
         timers: t,
         left_grid,
         leave_limit,
@@ -78,25 +84,32 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         ..
     } = sim;
     clock.step += 1;
+    for restarts in 0.. {
+        let c = *clock;
+        timed(t, "Initialize", || {
+            initialize(pts, grid, nodes, shapes, bcs, loads, m, &c)
+        });
+        timed(t, "Extrapolate Mass and Momentum", || {
+            extrapolate_mass_and_momentum(pts, shapes, grid, nodes)
+        });
+        timed(t, "Post Extrapolation", || {
+            post_extrapolation(nodes, bcs, m)
+        });
+        timed(t, "Update Strains First", || {
+            update_strains_first(pts, shapes, nodes, scratch, mats, bcs, m, *u, &c)
+        })?;
+        timed(t, "Extrapolate Grid Forces", || {
+            extrapolate_grid_forces(pts, shapes, nodes)
+        });
+        let travel = timed(t, "Post Force Extrapolation", || {
+            post_force_extrapolation(nodes, bcs, gravity, tc.max_travel(), &c)
+        });
+        if travel == NodalTravel::Within {
+            break;
+        }
+        tc.restart(restarts, clock, tasks, notices)?;
+    }
     let c = *clock;
-    timed(t, "Initialize", || {
-        initialize(pts, grid, nodes, shapes, bcs, loads, m, &c)
-    });
-    timed(t, "Extrapolate Mass and Momentum", || {
-        extrapolate_mass_and_momentum(pts, shapes, grid, nodes)
-    });
-    timed(t, "Post Extrapolation", || {
-        post_extrapolation(nodes, bcs, m)
-    });
-    timed(t, "Update Strains First", || {
-        update_strains_first(pts, shapes, nodes, scratch, mats, bcs, m, *u, &c)
-    })?;
-    timed(t, "Extrapolate Grid Forces", || {
-        extrapolate_grid_forces(pts, shapes, nodes)
-    });
-    timed(t, "Post Force Extrapolation", || {
-        post_force_extrapolation(nodes, bcs, gravity, &c)
-    });
     timed(t, "Update Momenta", || update_momenta(nodes, bcs, *u, &c));
     timed(t, "Update Particles", || {
         update_particles(pts, shapes, nodes, scratch, bcs, damping, *u, &c)
@@ -105,8 +118,9 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
         update_strains_last(pts, shapes, grid, nodes, scratch, mats, bcs, m, *u, &c)
     })?;
     timed(t, "Run Custom Tasks", || {
-        run_custom_tasks(tasks, u, notices, &c)
+        run_custom_tasks(tasks, u, pts, mats, clock, schedule.next_particle, notices)
     });
+    let c = *clock;
     timed(t, "Reset Elements", || {
         reset_elements(
             pts,

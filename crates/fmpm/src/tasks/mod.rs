@@ -1,7 +1,9 @@
 //! Custom tasks, run at the end of each step ("Run Custom Tasks").
 
+mod adjust_time_step;
 mod periodic_xpic;
 
+pub use adjust_time_step::AdjustTimeStepTask;
 pub use periodic_xpic::PeriodicXpicTask;
 
 /// A custom task at run time.
@@ -9,4 +11,6 @@ pub use periodic_xpic::PeriodicXpicTask;
 pub enum Task {
     /// PeriodicXPIC.
     PeriodicXpic(PeriodicXpicTask),
+    /// AdjustTimeStep.
+    AdjustTimeStep(AdjustTimeStepTask),
 }

@@ -5,6 +5,10 @@
 //! at N; use it on step m when m ≥ next, then next += N). Time rule (periodicTime, or periodicCFL
 //! × min Δx/c): with τ = t_n + Δt, where t_n is the start time of the step just done (0 for the
 //! decision made at setup), use it when τ ≥ next, then next = τ + P; so step 2 is always FLIP.
+//!
+//! When Δt changes (restarts, AdjustTimeStep), τ uses the step's own Δt (the one it ran with,
+//! before AdjustTimeStep sets the next), and P stays as set up: periodicCFL × min(Δx/c) uses the
+//! initial wave speeds and no Δt (`fmpm-algorithm-notes.md` §12.7).
 
 use crate::model::{ParticleUpdate, PeriodicXpic, XpicSchedule};
 

@@ -594,15 +594,18 @@ fn validate_adjust_time_step(spec: &crate::model::AdjustTimeStep) -> Result<(), 
 fn resolve_method(model: &Model) -> Result<Method, ModelError> {
     let m = &model.method;
     if model.analysis.is_axisymmetric()
-        && !matches!(m.shape, ShapeFunction::Classic | ShapeFunction::UGimp)
+        && !matches!(
+            m.shape,
+            ShapeFunction::Classic | ShapeFunction::UGimp | ShapeFunction::LCpdi
+        )
     {
-        let why = if m.shape.is_b2() {
-            "NairnMPM has no axisymmetric B2 shape functions"
-        } else {
-            "not supported yet: axisymmetric CPDI"
+        let why = match m.shape {
+            ShapeFunction::QCpdi => "NairnMPM: \"Axisymmetric does not allow qCPDI\"",
+            ShapeFunction::B2Cpdi => "not supported yet: axisymmetric B2CPDI",
+            _ => "NairnMPM has no axisymmetric B2 shape functions",
         };
         return Err(ModelError::Unsupported(format!(
-            "{:?} shape functions in an axisymmetric analysis ({why}): use Classic or uGIMP",
+            "{:?} shape functions in an axisymmetric analysis ({why}): use Classic, uGIMP or lCPDI",
             m.shape
         )));
     }

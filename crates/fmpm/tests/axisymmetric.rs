@@ -8,7 +8,7 @@
 //!    damping brings the cylinder to rest. Compared: the stresses averaged per cell, away from the
 //!    two boundary columns, max |error| / p; tolerance 2% (measured 0.7%: the load sits a quarter cell inside the
 //!    surface and the boundary layers are first order in h) on the cell-averaged stresses. It
-//!    runs for uGIMP and Classic.
+//!    runs for uGIMP, Classic and lCPDI.
 //! 2. An axisymmetric impact equals the 3D one: a cylindrical rod (radius 3, length 6) hits a
 //!    rigid wall (a symmetry plane at z = 0) at 1000 mm/s. The axisymmetric run and a 3D run of a
 //!    quarter rod (symmetry planes x = 0 and y = 0) must give the same kinetic-energy history
@@ -96,7 +96,11 @@ fn lame_error(shape: ShapeFunction) -> f64 {
 
 #[test]
 fn a_pressurised_thick_cylinder_matches_lame() {
-    for shape in [ShapeFunction::UGimp, ShapeFunction::Classic] {
+    for shape in [
+        ShapeFunction::UGimp,
+        ShapeFunction::Classic,
+        ShapeFunction::LCpdi,
+    ] {
         let error = lame_error(shape);
         println!("{shape:?}: max |σ − σ_Lamé| / p = {error:.4}");
         assert!(error < 0.02, "{shape:?}: {error}");

@@ -83,6 +83,8 @@ pub(crate) struct DomainNodes {
     pub w: [f64; MAX_DOMAIN_NODES],
     /// Gradient weights g_c (they sum to 0, and Σ_c g_c ⊗ x_c = I).
     pub g: [[f64; 3]; MAX_DOMAIN_NODES],
+    /// Axisymmetric hoop weights z_c, (N/r)_ip = Σ_c z_c N_i(x_c) (zero elsewhere).
+    pub z: [f64; MAX_DOMAIN_NODES],
 }
 
 impl DomainNodes {
@@ -185,27 +187,46 @@ impl AxisSamples {
     }
 }
 
-/// The domain nodes and weights of `family` for the (possibly truncated) domain.
+/// The domain nodes and weights of `family` for the (possibly truncated) domain;
+/// `axisymmetric` selects the r-weighted lCPDI weights and hoop factors.
 #[inline]
 pub(crate) fn domain_nodes<D: Dim>(
     family: ShapeFunction,
     x_p: &D::Vector,
     r: &SemiSides,
+    axisymmetric: bool,
 ) -> DomainNodes {
     let mut out = DomainNodes::default();
     let x = D::to3(x_p);
     match family {
         ShapeFunction::QCpdi => qcpdi::domain_nodes(&x, r, &mut out),
         _ if D::N == 3 => lcpdi::domain_nodes_3d(&x, r, &mut out),
+        _ if axisymmetric => lcpdi::domain_nodes_axisymmetric(&x, r, &mut out),
         _ => lcpdi::domain_nodes_2d(&x, r, &mut out),
     }
     out
+}
+
+/// Axisymmetric shrink (applied before CPDIrcrit): a domain reaching r ≤ 0 is scaled so that it
+/// just touches the axis, r_1, r_2 ← s r_1, s r_2 with s = x_p/(|r_1x| + |r_2x|) (spec §1.3).
+#[inline]
+pub(crate) fn shrink_to_axis(r: &mut SemiSides, r_p: f64) {
+    let reach = r[0][0].abs() + r[1][0].abs();
+    if r_p - reach <= 0.0 && reach > 0.0 {
+        let s = r_p / reach;
+        for v in r.iter_mut().take(2) {
+            for c in v.iter_mut() {
+                *c *= s;
+            }
+        }
+    }
 }
 
 /// Computes one particle's nodes, S and G for a CPDI family; returns the node count.
 ///
 /// `rcrit` is the truncation radius ρ in cell units. The slices must hold
 /// [`ShapeFunction::stride`] entries.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn particle_shape<D: Dim>(
     family: ShapeFunction,
     rcrit: Option<f64>,
@@ -214,12 +235,17 @@ pub(crate) fn particle_shape<D: Dim>(
     nodes: &mut [u32],
     s_out: &mut [f64],
     g_out: &mut [D::Vector],
+    mut hoop_out: Option<&mut [f64]>,
 ) -> Result<usize, DomainNodeOutside> {
     let mut r = semi_side_vectors::<D>(particle.half_size, particle.def_grad);
+    let axisymmetric = hoop_out.is_some();
+    if axisymmetric {
+        shrink_to_axis(&mut r, particle.position[0]);
+    }
     if let Some(rho) = rcrit {
         truncate::<D>(&mut r, rho * grid.min_cell_size());
     }
-    let dn = domain_nodes::<D>(family, particle.position, &r);
+    let dn = domain_nodes::<D>(family, particle.position, &r, axisymmetric);
     let functions = if family == ShapeFunction::B2Cpdi {
         GridFunctions::B2
     } else {
@@ -270,11 +296,17 @@ pub(crate) fn particle_shape<D: Dim>(
                             nodes[k] = node;
                             s_out[k] = 0.0;
                             g_out[k] = D::Vector::default();
+                            if let Some(h) = hoop_out.as_deref_mut() {
+                                h[k] = 0.0;
+                            }
                             k += 1;
                             k - 1
                         }
                     };
                     s_out[j] += w_c * n;
+                    if let Some(h) = hoop_out.as_deref_mut() {
+                        h[j] += dn.z[c] * n;
+                    }
                     for a in 0..D::N {
                         g_out[j][a] += g_c[a] * n;
                     }

@@ -321,7 +321,7 @@ fn check_weights_are_element_integrals<D: Dim>(family: ShapeFunction) {
         let half = D::from3([0.3, 0.2, 0.25]);
         let r = cpdi::semi_side_vectors::<D>(&half, &f);
         let x_p = D::from3([1.0, -2.0, 0.5]);
-        let dn = cpdi::domain_nodes::<D>(family, &x_p, &r);
+        let dn = cpdi::domain_nodes::<D>(family, &x_p, &r, false);
         assert_eq!(dn.count, refs.len(), "{family:?} {name}");
         for (c, xi) in refs.iter().enumerate() {
             let (w, g) = integrated_weights::<D>(quadratic, *xi, &r);
@@ -367,8 +367,8 @@ fn qcpdi_weights_are_the_biquadratic_element_integrals() {
 fn b2cpdi_uses_the_lcpdi_corners_and_weights() {
     let f = deformations::<D3>()[4].1;
     let r = cpdi::semi_side_vectors::<D3>(&[0.3, 0.2, 0.25], &f);
-    let a = cpdi::domain_nodes::<D3>(ShapeFunction::LCpdi, &[1.0, 2.0, 3.0], &r);
-    let b = cpdi::domain_nodes::<D3>(ShapeFunction::B2Cpdi, &[1.0, 2.0, 3.0], &r);
+    let a = cpdi::domain_nodes::<D3>(ShapeFunction::LCpdi, &[1.0, 2.0, 3.0], &r, false);
+    let b = cpdi::domain_nodes::<D3>(ShapeFunction::B2Cpdi, &[1.0, 2.0, 3.0], &r, false);
     assert_eq!((a.x, a.w, a.g), (b.x, b.w, b.g));
 }
 

@@ -41,6 +41,35 @@ pub(crate) fn domain_nodes_2d(x_p: &[f64; 3], r: &SemiSides, out: &mut DomainNod
     }
 }
 
+/// The four corners of an axisymmetric domain (x = r, y = z) with the r-weighted weights of
+/// spec §1.6: with δ_c = s_1 r_1x + s_2 r_2x, β = r_1x r_1y − r_2x r_2y and r_p the particle's
+/// radius, w_c = ¼(1 + δ_c/(3 r_p)), g_c,r = (s_1 r_2y − s_2 r_1y)/A − s_1 s_2 β/(3 r_p A),
+/// g_c,z = 4 w_c (−s_1 r_2x + s_2 r_1x)/A and the hoop weight z_c = 1/(4 r_p). (Nairn &
+/// Guilkey, IJNME 101, 127–147 (2015).)
+#[inline]
+pub(crate) fn domain_nodes_axisymmetric(x_p: &[f64; 3], r: &SemiSides, out: &mut DomainNodes) {
+    let [r1, r2, _] = r;
+    let area = 4.0 * (r1[0] * r2[1] - r1[1] * r2[0]);
+    let r_p = x_p[0];
+    let beta = r1[0] * r1[1] - r2[0] * r2[1];
+    for [s1, s2] in SIGNS_2D {
+        let x = [
+            x_p[0] + s1 * r1[0] + s2 * r2[0],
+            x_p[1] + s1 * r1[1] + s2 * r2[1],
+            0.0,
+        ];
+        let delta = s1 * r1[0] + s2 * r2[0];
+        let w = 0.25 * (1.0 + delta / (3.0 * r_p));
+        let g = [
+            (s1 * r2[1] - s2 * r1[1]) / area - s1 * s2 * beta / (3.0 * r_p * area),
+            4.0 * w * (-s1 * r2[0] + s2 * r1[0]) / area,
+            0.0,
+        ];
+        out.push(x, w, g);
+        out.z[out.count - 1] = 0.25 / r_p;
+    }
+}
+
 fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -64,6 +93,33 @@ pub(crate) fn domain_nodes_3d(x_p: &[f64; 3], r: &SemiSides, out: &mut DomainNod
                 g[k] = (s1 * c23[k] + s2 * c31[k] + s3 * c12[k]) / volume;
             }
             out.push(x, 0.125, g);
+        }
+    }
+}
+
+#[cfg(test)]
+mod axisymmetric_tests {
+    use super::*;
+
+    #[test]
+    fn axisymmetric_weights_sum_to_one_and_reproduce_linear_fields() {
+        // A sheared, stretched domain at r_p = 1.7.
+        let x_p = [1.7, 0.4, 0.0];
+        let r: SemiSides = [[0.3, 0.05, 0.0], [-0.04, 0.2, 0.0], [0.0; 3]];
+        let mut dn = DomainNodes::default();
+        domain_nodes_axisymmetric(&x_p, &r, &mut dn);
+        let w: f64 = dn.w[..4].iter().sum();
+        assert!((w - 1.0).abs() < 1e-14, "Σw = {w}");
+        // The hoop identity: Σ_c z_c r_c = 1 (v_r = r gives the hoop rate v_r/r = 1).
+        let hoop: f64 = (0..4).map(|c| dn.z[c] * dn.x[c][0]).sum();
+        assert!((hoop - 1.0).abs() < 1e-14, "Σ z_c r_c = {hoop}");
+        // Gradient weights reproduce a linear field's gradient: Σ_c g_c ⊗ x_c = I.
+        for a in 0..2 {
+            for b in 0..2 {
+                let m: f64 = (0..4).map(|c| dn.g[c][a] * dn.x[c][b]).sum();
+                let want = if a == b { 1.0 } else { 0.0 };
+                assert!((m - want).abs() < 1e-12, "Σ g_{a} x_{b} = {m}");
+            }
         }
     }
 }

@@ -241,18 +241,38 @@ impl<D: Dim> ShapeBuffers<D> {
                 };
             });
         } else {
-            // Axisymmetric analyses allow Classic and uGIMP only (validated).
+            // Axisymmetric analyses allow Classic, uGIMP and lCPDI (validated).
             parts.zip(self.hoop.par_chunks_mut(stride)).for_each(
                 |((p, (((count, nodes), s), g)), hoop)| {
-                    *count = axisymmetric::particle_shape::<D>(
-                        options.family,
-                        grid,
-                        &domain(p),
-                        nodes,
-                        s,
-                        g,
-                        hoop,
-                    ) as u16;
+                    let found = if options.family.is_cpdi() {
+                        cpdi::particle_shape::<D>(
+                            options.family,
+                            options.cpdi_rcrit,
+                            grid,
+                            &domain(p),
+                            nodes,
+                            s,
+                            g,
+                            Some(hoop),
+                        )
+                    } else {
+                        Ok(axisymmetric::particle_shape::<D>(
+                            options.family,
+                            grid,
+                            &domain(p),
+                            nodes,
+                            s,
+                            g,
+                            hoop,
+                        ))
+                    };
+                    *count = match found {
+                        Ok(k) => k as u16,
+                        Err(DomainNodeOutside) => {
+                            first_outside.fetch_min(p, Ordering::Relaxed);
+                            0
+                        }
+                    };
                 },
             );
         }
@@ -298,6 +318,7 @@ pub fn particle_shape<D: Dim>(
             nodes,
             s_out,
             g_out,
+            None,
         );
     }
     if let Some(tartan) = &grid.tartan {

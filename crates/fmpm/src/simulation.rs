@@ -313,8 +313,9 @@ impl<D: Dim> Simulation<D> {
                 "no material points were created",
             ));
         }
+        // Tartan GIMP needs each particle to fit its cell and neighbours (CPDI does not).
         if let Some(p) = (0..particles.len())
-            .filter(|_| grid.is_tartan())
+            .filter(|_| grid.is_tartan() && method.shape == ShapeFunction::UGimp)
             .find(|&p| {
                 let idx = grid.cell_indices(particles.cell[p] as usize);
                 !grid.particle_fits(&idx, &particles.half_size[p])
@@ -668,8 +669,9 @@ fn resolve_method(model: &Model) -> Result<Method, ModelError> {
 /// The shape families a tartan grid allows (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §2.8,
 /// `mpm-grid-generation.md`, Tartan Grid): uGIMP, which becomes tartan GIMP. NairnMPM rejects
 /// the B2 families (they need equal cells) and builds the tartan padding for GIMP only, so
-/// Classic is unsupported. (lCPDI and qCPDI are allowed on tartan grids in NairnMPM, B2CPDI is
-/// not; uGIMP is not allowed in axisymmetric analyses.)
+/// Classic is unsupported. lCPDI and qCPDI are allowed: they sample the grid functions of the
+/// actual cells at their domain nodes (§2.8); B2CPDI is not. (Axisymmetric tartan grids are not
+/// supported yet.)
 fn tartan_shape_allowed(shape: ShapeFunction) -> Result<(), ModelError> {
     let why = match shape {
         ShapeFunction::UGimp => return Ok(()),
@@ -678,9 +680,7 @@ fn tartan_shape_allowed(shape: ShapeFunction) -> Result<(), ModelError> {
             "is not supported there (NairnMPM builds a tartan grid's padding for GIMP only)"
         }
         ShapeFunction::B2Cpdi => "needs equally sized cells",
-        ShapeFunction::LCpdi | ShapeFunction::QCpdi => {
-            "is not supported there yet in fmpm (NairnMPM allows it)"
-        }
+        ShapeFunction::LCpdi | ShapeFunction::QCpdi => return Ok(()),
     };
     Err(ModelError::Unsupported(format!(
         "{shape:?} shape functions on a tartan grid (<AreaOfInterest>): {shape:?} {why}; use \

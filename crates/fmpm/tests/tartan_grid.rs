@@ -267,7 +267,7 @@ fn tartan(limits: &[(f64, f64)], areas: Vec<AreaOfInterest>) -> GridSpec {
 
 /// Two balls approaching each other inside a 1 mm grid (regular, or tartan with one area of
 /// interest over the whole object: the same cells).
-fn two_balls<D: Dim>(as_tartan: bool) -> Model {
+fn two_balls<D: Dim>(as_tartan: bool, shape: ShapeFunction) -> Model {
     let limits: Vec<(f64, f64)> = if D::N == 3 {
         vec![(-10.0, 10.0), (-5.0, 5.0), (-4.0, 4.0)]
     } else {
@@ -289,7 +289,7 @@ fn two_balls<D: Dim>(as_tartan: bool) -> Model {
     };
     let mut m = Model::new(analysis, grid);
     m.materials.push(linear_elastic("a", RHO, E, NU));
-    m.method.shape = ShapeFunction::UGimp;
+    m.method.shape = shape;
     let r = 3.0;
     for (c, v) in [(-4.0, 2000.0), (4.0, -1500.0)] {
         let geometry = if D::N == 3 {
@@ -308,9 +308,9 @@ fn two_balls<D: Dim>(as_tartan: bool) -> Model {
     m
 }
 
-fn equal_cells_reproduce_the_regular_grid<D: Dim>() {
-    let mut a = Simulation::<D>::new(&two_balls::<D>(false)).unwrap();
-    let mut b = Simulation::<D>::new(&two_balls::<D>(true)).unwrap();
+fn equal_cells_reproduce_the_regular_grid<D: Dim>(shape: ShapeFunction) {
+    let mut a = Simulation::<D>::new(&two_balls::<D>(false, shape)).unwrap();
+    let mut b = Simulation::<D>::new(&two_balls::<D>(true, shape)).unwrap();
     assert!(b.grid.is_tartan() && !a.grid.is_tartan());
     assert_eq!(a.particles.len(), b.particles.len());
     assert_eq!(a.clock.dt, b.clock.dt);
@@ -344,12 +344,20 @@ fn equal_cells_reproduce_the_regular_grid<D: Dim>() {
 
 #[test]
 fn a_tartan_grid_of_equal_cells_reproduces_the_regular_grid_in_2d() {
-    equal_cells_reproduce_the_regular_grid::<D2>();
+    equal_cells_reproduce_the_regular_grid::<D2>(ShapeFunction::UGimp);
+}
+
+#[test]
+fn cpdi_on_a_tartan_grid_of_equal_cells_reproduces_the_regular_grid() {
+    // lCPDI and qCPDI sample the actual cells' grid functions at their domain nodes (§2.8).
+    equal_cells_reproduce_the_regular_grid::<D2>(ShapeFunction::LCpdi);
+    equal_cells_reproduce_the_regular_grid::<D2>(ShapeFunction::QCpdi);
+    equal_cells_reproduce_the_regular_grid::<D3>(ShapeFunction::LCpdi);
 }
 
 #[test]
 fn a_tartan_grid_of_equal_cells_reproduces_the_regular_grid_in_3d() {
-    equal_cells_reproduce_the_regular_grid::<D3>();
+    equal_cells_reproduce_the_regular_grid::<D3>(ShapeFunction::UGimp);
 }
 
 /// x: object 0..24.8, an area 0..20 of ten 2 mm cells, then linear growth (R = 1.5) over the
@@ -444,11 +452,12 @@ fn the_time_step_comes_from_the_smallest_cell_of_the_grid() {
 }
 
 #[test]
-fn only_ugimp_shape_functions_are_allowed_on_a_tartan_grid() {
+fn only_ugimp_and_linear_or_quadratic_cpdi_are_allowed_on_a_tartan_grid() {
     for shape in [
         ShapeFunction::Classic,
         ShapeFunction::B2Spline,
         ShapeFunction::B2Gimp,
+        ShapeFunction::B2Cpdi,
     ] {
         let mut m = graded_strip();
         m.method.shape = shape;

@@ -243,7 +243,14 @@ pub(crate) fn particle_shape<D: Dim>(
         shrink_to_axis(&mut r, particle.position[0]);
     }
     if let Some(rho) = rcrit {
-        truncate::<D>(&mut r, rho * grid.min_cell_size());
+        // ρ_c = ρ × the smallest side of the particle's current cell (spec §1.3).
+        let idx = grid
+            .cell_of(particle.position)
+            .unwrap_or_else(|| grid.cell_indices(particle.cell));
+        let side = (0..D::N)
+            .map(|a| grid.cell_size(a, idx[a]))
+            .fold(f64::INFINITY, f64::min);
+        truncate::<D>(&mut r, rho * side);
     }
     let dn = domain_nodes::<D>(family, particle.position, &r, axisymmetric);
     let functions = if family == ShapeFunction::B2Cpdi {
@@ -257,9 +264,11 @@ pub(crate) fn particle_shape<D: Dim>(
         let idx = grid.cell_of(&x_c).ok_or(DomainNodeOutside)?;
         let mut axes = [AxisSamples::default(); 3];
         for a in 0..D::N {
-            let lo = grid.min[a] + idx[a] as f64 * grid.h[a];
-            let hi = grid.min[a] + (idx[a] + 1) as f64 * grid.h[a];
-            let xi = (2.0 * x_c[a] - lo - hi) / grid.h[a];
+            // The cell's node coordinates (min + i·h exactly on a regular grid; the tartan
+            // grid's own lines otherwise, spec §2.4).
+            let lo = grid.axis_nodes[a][idx[a]];
+            let hi = grid.axis_nodes[a][idx[a] + 1];
+            let xi = (2.0 * x_c[a] - lo - hi) / (hi - lo);
             let stride = grid.node_stride[a];
             axes[a] = match functions {
                 GridFunctions::Linear => {

@@ -131,7 +131,7 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
             grid,
             nodes,
             damping,
-            m.analysis,
+            m,
             left_grid,
             *leave_limit,
             notices,

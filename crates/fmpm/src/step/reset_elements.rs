@@ -18,9 +18,10 @@ use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
 use crate::grid::RegularGrid;
-use crate::model::Analysis;
+use crate::model::ShapeFunction;
 use crate::particles::ParticleSet;
 use crate::simulation::Clock;
+use crate::simulation::Method;
 use rayon::prelude::*;
 
 /// Updates particle cells; returns an error when too many particles have left the grid.
@@ -31,7 +32,7 @@ pub fn reset_elements<D: Dim>(
     grid: &RegularGrid<D>,
     nodes: &NodalFields<D>,
     damping: &mut DampingState,
-    analysis: Analysis,
+    method: &Method,
     left_grid: &mut usize,
     leave_limit: usize,
     notices: &mut Vec<String>,
@@ -39,7 +40,9 @@ pub fn reset_elements<D: Dim>(
 ) -> Result<(), RunError> {
     damping.update_feedback(nodes, clock.time, clock.dt);
     // In axisymmetry a particle at r ≤ 0 has left the grid too.
-    let axisymmetric = analysis.is_axisymmetric();
+    let axisymmetric = method.analysis.is_axisymmetric();
+    // Tartan GIMP needs a particle to fit its new cell and its neighbours (CPDI does not).
+    let check_fit = grid.is_tartan() && method.shape == ShapeFunction::UGimp;
     // New cells in parallel; particles that left (or, on a tartan grid, no longer fit their new
     // cell) keep their old cell and are handled below, in particle order.
     let events: Vec<(usize, Option<u32>)> = particles
@@ -56,7 +59,7 @@ pub fn reset_elements<D: Dim>(
             {
                 Some(c) => {
                     let new = grid.cell_number(&c) as u32;
-                    if grid.is_tartan() && new != *cell && !grid.particle_fits(&c, half) {
+                    if check_fit && new != *cell && !grid.particle_fits(&c, half) {
                         return Some((p, Some(new)));
                     }
                     *cell = new;

@@ -38,6 +38,8 @@
 //! [`D3`] for 3D). Particle tensors are 3×3 in every analysis.
 
 #![warn(missing_docs)]
+// Validation writes `!(x > 0.0)` on purpose: it rejects NaN as well as non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 #![deny(rustdoc::broken_intra_doc_links)]
 
 pub mod bcs;

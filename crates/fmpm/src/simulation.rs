@@ -809,7 +809,7 @@ fn archive_plan<D: Dim>(
         if !axis_ok {
             return Err(ModelError::invalid(
                 format!("GlobalArchive {}", spec.quantity.name()),
-                format!("needs a 3D analysis"),
+                "needs a 3D analysis",
             ));
         }
         let particle = match spec.filter {

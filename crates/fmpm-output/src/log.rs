@@ -268,8 +268,12 @@ pub fn setup_text<D: Dim>(model: &Model, sim: &Simulation<D>, ctx: &RunContext) 
         let _ = writeln!(w, "Thickness: {}", u(model.grid.thickness, l.length));
     }
     let mut planes = Vec::new();
+    // Axisymmetric grids that reach the axis get the implied r = 0 plane instead of a symmin.
+    let axis_plane = sim.method.analysis.is_axisymmetric() && sim.grid.min[0] <= 0.0;
     for (a, axis) in model.grid.axes.iter().enumerate().take(D::N) {
-        if let Some(c) = axis.symmetry_min {
+        if a == 0 && axis_plane {
+            planes.push("r = 0 (the axis, implied)".to_string());
+        } else if let Some(c) = axis.symmetry_min {
             planes.push(format!("{} = {} (symmin)", axis_name(a), u(c, l.length)));
         }
         if let Some(c) = axis.symmetry_max {

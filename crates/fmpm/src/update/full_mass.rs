@@ -14,6 +14,7 @@ use crate::grid::NodalFields;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::ShapeBuffers;
 use crate::simulation::NodalScratch;
+use rayon::prelude::*;
 
 /// Runs orders 2..=`order` of the loop. On entry `scratch.increment` holds Δv(1) and
 /// `scratch.velocity` the running sum; on exit `scratch.velocity` holds the result.
@@ -53,16 +54,22 @@ pub(crate) fn full_mass_loop<D: Dim>(
                 axpy::<D>(unsafe { q.get(i as usize) }, m_p * s_pi, &w);
             }
         });
-        for i in 0..increment.len() {
-            if nodes.active[i] && nodes.mass[i] != 0.0 {
-                let inv_m = 1.0 / nodes.mass[i];
-                axpy::<D>(&mut increment[i], -inv_m, &correction[i]);
-            }
-        }
+        increment
+            .par_iter_mut()
+            .zip(correction.par_iter())
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(i, (dv, q_i))| {
+                if nodes.active[i] && nodes.mass[i] != 0.0 {
+                    axpy::<D>(dv, -1.0 / nodes.mass[i], q_i);
+                }
+            });
         bcs.zero_increment(nodes, increment, reaction_dt);
-        for (t, dv) in total.iter_mut().zip(increment.iter()) {
-            axpy::<D>(t, 1.0, dv);
-        }
+        total
+            .par_iter_mut()
+            .zip(increment.par_iter())
+            .with_min_len(4096)
+            .for_each(|(t, dv)| axpy::<D>(t, 1.0, dv));
     }
 }
 

@@ -107,6 +107,31 @@ fn is_transport_parameter(p: &str) -> bool {
         })
 }
 
+/// The `<Parameter name=..>` children of a `<Schedule>`, in order, with their names; anything
+/// else is an error, and a name given twice is a warning (the last one is used).
+fn parameters<'a, 'i>(
+    ctx: &mut Ctx<'a, 'i>,
+    schedule: Node<'a, 'i>,
+) -> Result<Vec<(&'a str, Node<'a, 'i>)>> {
+    let mut out: Vec<(&'a str, Node<'a, 'i>)> = Vec::new();
+    for c in ctx.children(schedule)? {
+        if name(c) != "Parameter" {
+            return Err(ctx.unknown_element(c, &["Parameter"]));
+        }
+        ctx.check_attributes(c, &["name"])?;
+        let p = ctx.req_attr(c, "name")?.trim();
+        if out.iter().any(|(q, _)| *q == p) {
+            ctx.warn(
+                c,
+                Some("name"),
+                format!("'{p}' given more than once; the last one is used"),
+            );
+        }
+        out.push((p, c));
+    }
+    Ok(out)
+}
+
 /// A parameter given: its value and the `<Parameter>` element.
 type Given<'a, 'i, T> = Option<(T, Node<'a, 'i>)>;
 
@@ -121,21 +146,7 @@ fn read_periodic_xpic<'a, 'i>(
     let mut cfl: Given<f64> = None;
     let mut verbose = false;
     let mut transport: Option<Node> = None;
-    let mut seen: Vec<&str> = Vec::new();
-    for c in ctx.children(schedule)? {
-        if name(c) != "Parameter" {
-            return Err(ctx.unknown_element(c, &["Parameter"]));
-        }
-        ctx.check_attributes(c, &["name"])?;
-        let p = ctx.req_attr(c, "name")?.trim();
-        if seen.contains(&p) {
-            ctx.warn(
-                c,
-                Some("name"),
-                format!("'{p}' given more than once; the last one is used"),
-            );
-        }
-        seen.push(p);
+    for (p, c) in parameters(ctx, schedule)? {
         match p {
             "FMPMOrder" => fmpm_order = Some((int_parameter(ctx, c)?, c)),
             "XPICOrder" => xpic_order = Some((int_parameter(ctx, c)?, c)),
@@ -274,21 +285,7 @@ fn read_adjust_time_step<'a, 'i>(
         velocity_cfl: None,
         report_ratio: None,
     };
-    let mut seen: Vec<&str> = Vec::new();
-    for c in ctx.children(schedule)? {
-        if name(c) != "Parameter" {
-            return Err(ctx.unknown_element(c, &["Parameter"]));
-        }
-        ctx.check_attributes(c, &["name"])?;
-        let p = ctx.req_attr(c, "name")?.trim();
-        if seen.contains(&p) {
-            ctx.warn(
-                c,
-                Some("name"),
-                format!("'{p}' given more than once; the last one is used"),
-            );
-        }
-        seen.push(p);
+    for (p, c) in parameters(ctx, schedule)? {
         match p {
             // Alternative time units, as periodicTime.
             "adjustTime" => {

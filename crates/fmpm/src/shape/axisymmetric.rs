@@ -11,7 +11,7 @@
 //! Nairn & Guilkey, "Axisymmetric form of the generalized interpolation material point method",
 //! IJNME 101, 127–147 (2015).
 
-use super::{AxisWeights, ParticleDomain, CANDIDATES};
+use super::{natural_coordinates, AxisWeights, ParticleDomain, CANDIDATES};
 use crate::dim::Dim;
 use crate::grid::RegularGrid;
 use crate::model::ShapeFunction;
@@ -80,18 +80,8 @@ pub fn particle_shape<D: Dim>(
     g_out: &mut [D::Vector],
     hoop_out: &mut [f64],
 ) -> usize {
-    let x = particle.position;
-    let idx = grid
-        .cell_of(x)
-        .unwrap_or_else(|| grid.cell_indices(particle.cell));
-    let mut xi = [0.0; 2];
-    let mut ell = [0.0; 2];
-    for a in 0..2 {
-        let lo = grid.min[a] + idx[a] as f64 * grid.h[a];
-        let hi = grid.min[a] + (idx[a] + 1) as f64 * grid.h[a];
-        xi[a] = (2.0 * x[a] - lo - hi) / grid.h[a];
-        ell[a] = 2.0 * particle.half_size[a] / grid.h[a];
-    }
+    // Axisymmetric grids are regular (tartan grids are rejected there).
+    let (idx, xi, ell) = natural_coordinates(grid, particle);
     let (hr, hz) = (grid.h[0], grid.h[1]);
     // Radial weights with their hoop factors, and the planar z weights.
     let mut radial = AxisWeights::default();

@@ -331,25 +331,39 @@ pub fn particle_shape<D: Dim>(
             grid, tartan, particle, nodes, s_out, g_out,
         ));
     }
-    let x = particle.position;
-    // The cell from the position, with the same arithmetic "Reset Elements" used to find it
-    // (this avoids integer divisions to decode the cell number).
-    let idx = grid
-        .regular_cell_of(x)
-        .unwrap_or_else(|| grid.cell_indices(particle.cell));
+    let (idx, xi, ell) = natural_coordinates(grid, particle);
     let mut axes = [AxisWeights::default(); 3];
     let mut scale = [0.0; 3];
     for a in 0..D::N {
-        let lo = grid.min[a] + idx[a] as f64 * grid.h[a];
-        let hi = grid.min[a] + (idx[a] + 1) as f64 * grid.h[a];
-        let xi = (2.0 * x[a] - lo - hi) / grid.h[a];
-        let ell = 2.0 * particle.half_size[a] / grid.h[a];
-        axes[a] = shape.axis_weights(xi, ell);
+        axes[a] = shape.axis_weights(xi[a], ell[a]);
         scale[a] = 2.0 / grid.h[a];
     }
     Ok(tensor_product::<D>(
         grid, &idx, &axes, &scale, nodes, s_out, g_out,
     ))
+}
+
+/// On a regular grid: the particle's cell, its natural coordinates ξ_a = (2x_a − x_lo − x_hi)/h_a
+/// in that cell and its natural half-widths ℓ_a = 2 l_a/h_a. The cell is found from the position
+/// with the same arithmetic "Reset Elements" used (this also avoids the integer divisions of
+/// decoding the cell number).
+#[inline(always)]
+pub(crate) fn natural_coordinates<D: Dim>(
+    grid: &RegularGrid<D>,
+    particle: &ParticleDomain<'_, D>,
+) -> (D::Index, [f64; 3], [f64; 3]) {
+    let x = particle.position;
+    let idx = grid
+        .regular_cell_of(x)
+        .unwrap_or_else(|| grid.cell_indices(particle.cell));
+    let (mut xi, mut ell) = ([0.0; 3], [0.0; 3]);
+    for a in 0..D::N {
+        let lo = grid.min[a] + idx[a] as f64 * grid.h[a];
+        let hi = grid.min[a] + (idx[a] + 1) as f64 * grid.h[a];
+        xi[a] = (2.0 * x[a] - lo - hi) / grid.h[a];
+        ell[a] = 2.0 * particle.half_size[a] / grid.h[a];
+    }
+    (idx, xi, ell)
 }
 
 /// S_ip = Π_a s_a and G_ip,a = (ds_a/dξ)·scale_a·Π_{b≠a} s_b over the included nodes of every

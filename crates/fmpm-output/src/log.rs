@@ -229,32 +229,30 @@ pub fn setup_text<D: Dim>(model: &Model, sim: &Simulation<D>, ctx: &RunContext) 
         );
     }
     for a in 0..D::N {
-        if grid.is_tartan() {
-            let sizes: Vec<f64> = grid.axis_nodes[a].windows(2).map(|w| w[1] - w[0]).collect();
-            let largest = sizes.iter().cloned().fold(0.0, f64::max);
-            let _ = writeln!(
-                w,
-                "{}: padded {} to {}, object {} to {}, cell sizes {} to {}, {} cells",
-                axis_name(a),
-                u(grid.min[a], l.length),
-                u(grid.max[a], l.length),
-                u(grid.user_min[a], l.length),
-                u(grid.user_max[a], l.length),
-                u(grid.h[a], l.length),
-                u(largest, l.length),
-                grid.cells[a]
-            );
-            continue;
-        }
+        let (limits, sizes) = if grid.is_tartan() {
+            let largest = grid.axis_nodes[a]
+                .windows(2)
+                .map(|w| w[1] - w[0])
+                .fold(0.0, f64::max);
+            (
+                "object",
+                format!(
+                    "cell sizes {} to {}",
+                    u(grid.h[a], l.length),
+                    u(largest, l.length)
+                ),
+            )
+        } else {
+            ("as given", format!("cell size {}", u(grid.h[a], l.length)))
+        };
         let _ = writeln!(
             w,
-            "{}: padded {} to {}, as given {} to {}, cell size {}, {} cells",
+            "{}: padded {} to {}, {limits} {} to {}, {sizes}, {} cells",
             axis_name(a),
             u(grid.min[a], l.length),
             u(grid.max[a], l.length),
             u(grid.user_min[a], l.length),
             u(grid.user_max[a], l.length),
-            u(grid.h[a], l.length),
             grid.cells[a]
         );
     }

@@ -101,44 +101,59 @@ fn unsupported_bc_shape(el: &str) -> bool {
     matches!(el, "BCArc" | "BCPt" | "BCShape" | "BCSphere" | "BCCylinder")
 }
 
-/// Reads `<GridBCs>`.
-pub(crate) fn read_grid_bcs(
-    ctx: &mut Ctx,
-    node: Node,
+/// The BC shapes (`BCLine`, `LdRect`, `BCBox`) inside a `<GridBCs>` or `<ParticleBCs>` block,
+/// each with its region; other children are errors (`unsupported` names the block's own
+/// unsupported commands).
+fn bc_shapes<'a, 'i>(
+    ctx: &mut Ctx<'a, 'i>,
+    node: Node<'a, 'i>,
     grid: &GridInfo,
-    model: &mut Model,
-) -> Result<()> {
+    unsupported: fn(&str) -> Option<String>,
+) -> Result<Vec<(Node<'a, 'i>, Region)>> {
     ctx.check_attributes(node, &[])?;
+    let mut out = Vec::new();
     for shape in ctx.children(node)? {
         let el = name(shape);
         if matches!(el, "BCLine" | "LdRect" | "BCBox") {
-            let region = read_bc_shape(ctx, shape, grid)?;
-            for c in ctx.children(shape)? {
-                match name(c) {
-                    "DisBC" => {
-                        let (direction, style, id) = read_dis_bc(ctx, c, grid.dims)?;
-                        model.velocity_bcs.push(VelocityBc {
-                            nodes: NodeSelector::Region(region.clone()),
-                            direction,
-                            style,
-                            id,
-                        });
-                    }
-                    "TempBC" => {
-                        return Err(ctx.unsupported(c, None, "temperature BCs (heat conduction)"))
-                    }
-                    "ConcBC" => {
-                        return Err(ctx.unsupported(c, None, "concentration BCs (diffusion)"))
-                    }
-                    _ => return Err(ctx.unknown_element(c, &["DisBC"])),
-                }
-            }
+            out.push((shape, read_bc_shape(ctx, shape, grid)?));
         } else if unsupported_bc_shape(el) {
             return Err(ctx.unsupported(shape, None, format!("<{el}> BC shapes")));
-        } else if el == "DisplacementBCs" {
-            return Err(ctx.unsupported(shape, None, "BCs on explicit node numbers"));
+        } else if let Some(what) = unsupported(el) {
+            return Err(ctx.unsupported(shape, None, what));
         } else {
             return Err(ctx.unknown_element(shape, bc_shape_names(grid.dims)));
+        }
+    }
+    Ok(out)
+}
+
+/// Reads `<GridBCs>`.
+pub(crate) fn read_grid_bcs<'a, 'i>(
+    ctx: &mut Ctx<'a, 'i>,
+    node: Node<'a, 'i>,
+    grid: &GridInfo,
+    model: &mut Model,
+) -> Result<()> {
+    let others =
+        |el: &str| (el == "DisplacementBCs").then(|| "BCs on explicit node numbers".to_string());
+    for (shape, region) in bc_shapes(ctx, node, grid, others)? {
+        for c in ctx.children(shape)? {
+            match name(c) {
+                "DisBC" => {
+                    let (direction, style, id) = read_dis_bc(ctx, c, grid.dims)?;
+                    model.velocity_bcs.push(VelocityBc {
+                        nodes: NodeSelector::Region(region.clone()),
+                        direction,
+                        style,
+                        id,
+                    });
+                }
+                "TempBC" => {
+                    return Err(ctx.unsupported(c, None, "temperature BCs (heat conduction)"))
+                }
+                "ConcBC" => return Err(ctx.unsupported(c, None, "concentration BCs (diffusion)")),
+                _ => return Err(ctx.unknown_element(c, &["DisBC"])),
+            }
         }
     }
     Ok(())
@@ -277,54 +292,45 @@ fn read_dis_bc(ctx: &mut Ctx, c: Node, dims: usize) -> Result<(BcDirection, BcSt
 }
 
 /// Reads `<ParticleBCs>`.
-pub(crate) fn read_particle_bcs(
-    ctx: &mut Ctx,
-    node: Node,
+pub(crate) fn read_particle_bcs<'a, 'i>(
+    ctx: &mut Ctx<'a, 'i>,
+    node: Node<'a, 'i>,
     grid: &GridInfo,
     model: &mut Model,
 ) -> Result<()> {
-    ctx.check_attributes(node, &[])?;
-    for shape in ctx.children(node)? {
-        let el = name(shape);
-        if matches!(el, "BCLine" | "LdRect" | "BCBox") {
-            let region = read_bc_shape(ctx, shape, grid)?;
-            let mut net = false;
-            for c in ctx.children(shape)? {
-                match name(c) {
-                    "LoadBC" => {
-                        let (direction, style) = read_load_bc(ctx, c, grid.dims)?;
-                        model.particle_loads.push(ParticleLoad {
-                            particles: region.clone(),
-                            direction,
-                            style,
-                            net,
-                        });
-                    }
-                    // As in NairnMPM, <net/> and <perParticle/> apply to the loads after them.
-                    "net" => {
-                        ctx.expect_empty(c)?;
-                        net = true;
-                    }
-                    "perParticle" => {
-                        ctx.expect_empty(c)?;
-                        net = false;
-                    }
-                    "TractionBC" => return Err(ctx.unsupported(c, None, "traction BCs")),
-                    "HeatFluxBC" => {
-                        return Err(ctx.unsupported(c, None, "heat flux BCs (heat conduction)"))
-                    }
-                    "ConcFluxBC" => {
-                        return Err(ctx.unsupported(c, None, "concentration flux BCs (diffusion)"))
-                    }
-                    _ => return Err(ctx.unknown_element(c, &["LoadBC", "net", "perParticle"])),
+    let others =
+        |el: &str| matches!(el, "LoadBCs" | "Damage" | "InitialDamage").then(|| format!("<{el}>"));
+    for (shape, region) in bc_shapes(ctx, node, grid, others)? {
+        let mut net = false;
+        for c in ctx.children(shape)? {
+            match name(c) {
+                "LoadBC" => {
+                    let (direction, style) = read_load_bc(ctx, c, grid.dims)?;
+                    model.particle_loads.push(ParticleLoad {
+                        particles: region.clone(),
+                        direction,
+                        style,
+                        net,
+                    });
                 }
+                // As in NairnMPM, <net/> and <perParticle/> apply to the loads after them.
+                "net" => {
+                    ctx.expect_empty(c)?;
+                    net = true;
+                }
+                "perParticle" => {
+                    ctx.expect_empty(c)?;
+                    net = false;
+                }
+                "TractionBC" => return Err(ctx.unsupported(c, None, "traction BCs")),
+                "HeatFluxBC" => {
+                    return Err(ctx.unsupported(c, None, "heat flux BCs (heat conduction)"))
+                }
+                "ConcFluxBC" => {
+                    return Err(ctx.unsupported(c, None, "concentration flux BCs (diffusion)"))
+                }
+                _ => return Err(ctx.unknown_element(c, &["LoadBC", "net", "perParticle"])),
             }
-        } else if unsupported_bc_shape(el) {
-            return Err(ctx.unsupported(shape, None, format!("<{el}> BC shapes")));
-        } else if matches!(el, "LoadBCs" | "Damage" | "InitialDamage") {
-            return Err(ctx.unsupported(shape, None, format!("<{el}>")));
-        } else {
-            return Err(ctx.unknown_element(shape, bc_shape_names(grid.dims)));
         }
     }
     Ok(())

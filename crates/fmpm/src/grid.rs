@@ -30,6 +30,8 @@ pub struct RegularGrid<D: Dim> {
     pub max: D::Vector,
     /// Cell size per axis (length); on a tartan grid the smallest cell on each axis.
     pub h: D::Vector,
+    /// 1/h per axis, so that the shape functions multiply instead of dividing.
+    pub inv_h: D::Vector,
     /// Cells per axis, border included.
     pub cells: D::Index,
     /// Lower corner the user gave (before padding); `min`/`max` keywords refer to it. On a
@@ -75,6 +77,7 @@ impl<D: Dim> RegularGrid<D> {
             min: Default::default(),
             max: Default::default(),
             h: Default::default(),
+            inv_h: Default::default(),
             cells: Default::default(),
             user_min: Default::default(),
             user_max: Default::default(),
@@ -98,6 +101,7 @@ impl<D: Dim> RegularGrid<D> {
         }
         let (mut ns, mut cs) = (1usize, 1usize);
         for a in 0..D::N {
+            g.inv_h[a] = 1.0 / g.h[a];
             g.node_stride[a] = ns;
             g.cell_stride[a] = cs;
             ns *= g.cells[a] + 1;

@@ -141,17 +141,20 @@ impl<'a, T> Disjoint<'a, T> {
     /// The element at `i`.
     ///
     /// # Safety
-    /// No other thread may access index `i` while the returned reference lives. Inside
-    /// [`ScatterPlan::for_each`] this holds for the nodes of the visited particle.
+    /// `i` must be in bounds, and no other thread may access index `i` while the returned
+    /// reference lives. Inside [`ScatterPlan::for_each`] both hold for the nodes
+    /// [`ShapeBuffers::visit`](crate::shape::ShapeBuffers::visit) gives for the visited
+    /// particle: the buffers check every node number against the grid when they are filled,
+    /// which saves a bounds check on every nodal write.
     #[inline(always)]
     #[allow(clippy::mut_from_ref)]
     pub unsafe fn get(&self, i: usize) -> &mut T {
-        assert!(
+        debug_assert!(
             i < self.len,
             "node {i} outside the grid ({} nodes)",
             self.len
         );
-        // SAFETY: in bounds (checked above); exclusive per the caller's contract.
+        // SAFETY: in bounds and exclusive per the caller's contract.
         unsafe { &mut *self.ptr.add(i) }
     }
 }

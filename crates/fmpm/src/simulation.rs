@@ -392,7 +392,7 @@ impl<D: Dim> Simulation<D> {
             correction: vec![D::Vector::default(); loop_len(grid.node_count())],
         };
         let mut sim = Simulation {
-            shapes: ShapeBuffers::new(method.shape, n, model.analysis.is_axisymmetric()),
+            shapes: ShapeBuffers::new(method.shape, &grid, n, model.analysis.is_axisymmetric()),
             scatter: ScatterPlan::default(),
             particles,
             nodes,
@@ -532,8 +532,7 @@ impl<D: Dim> Simulation<D> {
             + bytes(&p.temperature)
             + bytes(&p.external_force)
             + bytes(&p.velocity_gradient);
-        let s = &self.shapes;
-        let shapes = bytes(&s.count) + bytes(&s.node) + bytes(&s.s) + bytes(&s.g);
+        let shapes = self.shapes.memory_bytes();
         let n = &self.nodes;
         let grid = bytes(&n.mass)
             + bytes(&n.momentum)

@@ -143,8 +143,16 @@ fn run(shape: ShapeFunction) -> History {
         let lost = pairs
             .iter()
             .filter(|&&(p, q)| {
-                let (np, _, _) = sim.shapes.of(p);
-                let (nq, _, _) = sim.shapes.of(q);
+                let nodes_of = |p: usize| {
+                    let mut list = Vec::new();
+                    sim.shapes.visit(p, |n| {
+                        if n.included {
+                            list.push(n.node)
+                        }
+                    });
+                    list
+                };
+                let (np, nq) = (nodes_of(p), nodes_of(q));
                 !np.iter().any(|i| nq.contains(i))
             })
             .count();

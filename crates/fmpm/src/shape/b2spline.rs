@@ -8,16 +8,27 @@
 //! method", IJNME 76, 922–948 (2008); `nairnmpm-behaviour.md` §4.
 
 /// (s, ds/dt), or `None` outside the support.
+use super::select;
+
 #[inline(always)]
 pub fn weight(t: f64) -> Option<(f64, f64)> {
+    let (s, ds, included) = weight_or_zero(t);
+    included.then_some((s, ds))
+}
+
+/// (s, ds/dt, included), zero outside the support, selected without branches (see
+/// [`super::ugimp::weight_or_zero`]).
+#[inline(always)]
+pub fn weight_or_zero(t: f64) -> (f64, f64, bool) {
     let x = t.abs();
-    if x >= 3.0 {
-        None
-    } else if x <= 1.0 {
-        Some(((3.0 - t * t) / 4.0, -t / 2.0))
-    } else if t > 0.0 {
-        Some(((3.0 - x) * (3.0 - x) / 8.0, (t - 3.0) / 4.0))
-    } else {
-        Some(((3.0 - x) * (3.0 - x) / 8.0, (t + 3.0) / 4.0))
-    }
+    let inner = ((3.0 - t * t) * 0.25, -t * 0.5);
+    let outer_s = (3.0 - x) * (3.0 - x) * 0.125;
+    let outer = select(
+        t > 0.0,
+        (outer_s, (t - 3.0) * 0.25),
+        (outer_s, (t + 3.0) * 0.25),
+    );
+    let included = x < 3.0;
+    let (s, ds) = select(included, select(x <= 1.0, inner, outer), (0.0, 0.0));
+    (s, ds, included)
 }

@@ -14,11 +14,7 @@ fn grid<D: Dim>() -> RegularGrid<D> {
     let axes = (0..D::N)
         .map(|a| AxisSpec::with_cell_size(0.0, 10.0, 1.0 + 0.25 * a as f64))
         .collect();
-    RegularGrid::new(&GridSpec {
-        axes,
-        thickness: 1.0,
-    })
-    .unwrap()
+    RegularGrid::new(&GridSpec::regular(axes, 1.0)).unwrap()
 }
 
 type Shape<D> = (Vec<u32>, Vec<f64>, Vec<<D as Dim>::Vector>);
@@ -657,7 +653,7 @@ fn buffers_report_the_lowest_particle_whose_domain_left_the_grid() {
             pts.def_grad[last][0] = 40.0;
         }
     }
-    let mut buffers = ShapeBuffers::<D2>::new(ShapeFunction::LCpdi, pts.len());
+    let mut buffers = ShapeBuffers::<D2>::new(ShapeFunction::LCpdi, &g, pts.len(), false);
     let err = buffers.compute(plain(ShapeFunction::LCpdi), &g, &pts);
     assert_eq!(err, Err(DomainLeftGrid { particle: 417 }));
     assert!(buffers

@@ -19,6 +19,7 @@ pub mod axisymmetric;
 mod b2cpdi;
 mod b2gimp;
 mod b2spline;
+mod buffers;
 mod classic;
 pub mod cpdi;
 mod lcpdi;
@@ -29,10 +30,8 @@ mod ugimp;
 use crate::dim::Dim;
 use crate::grid::RegularGrid;
 use crate::model::ShapeFunction;
-use crate::particles::ParticleSet;
-use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
+pub use buffers::{AxisRow, NodeShape, ShapeBuffers};
 pub use cpdi::DomainNodeOutside;
 
 /// Natural coordinates of the four candidate nodes along one axis, relative to the cell, and
@@ -90,56 +89,83 @@ impl ShapeFunction {
     }
 
     /// 1D weights at natural coordinate `xi` ∈ [−1, 1] for a particle of natural half-width
-    /// `ell` (= 1/n for n points per cell side). The CPDI families are no tensor product of a
-    /// 1D function: they give no weights here.
+    /// `ell` (= 1/n for n points per cell side), of the included nodes only. The CPDI families
+    /// are no tensor product of a 1D function: they give no weights here.
     #[inline(always)]
     pub fn axis_weights(self, xi: f64, ell: f64) -> AxisWeights {
         let mut w = AxisWeights::default();
-        match self {
-            ShapeFunction::LCpdi | ShapeFunction::QCpdi | ShapeFunction::B2Cpdi => {}
-            ShapeFunction::Classic => {
-                for &(node, off) in &CANDIDATES[1..3] {
-                    let (s, ds) = classic::weight(xi, node);
-                    w.push(off, s, ds);
-                }
-            }
-            family => {
-                for &(node, off) in &CANDIDATES {
-                    let t = xi - node;
-                    let included = match family {
-                        ShapeFunction::UGimp => ugimp::weight(t, ell),
-                        ShapeFunction::B2Spline => b2spline::weight(t),
-                        ShapeFunction::B2Gimp => b2gimp::weight(t, ell),
-                        ShapeFunction::Classic
-                        | ShapeFunction::LCpdi
-                        | ShapeFunction::QCpdi
-                        | ShapeFunction::B2Cpdi => unreachable!("handled above"),
-                    };
-                    if let Some((s, ds)) = included {
-                        w.push(off, s, ds);
-                    }
-                }
+        if self.is_cpdi() {
+            return w;
+        }
+        let window = self.window_weights(xi, ell);
+        for k in 0..self.nodes_per_axis() {
+            if window.included & (1 << k) != 0 {
+                w.push(window.start + k as isize, window.s[k], window.ds[k]);
             }
         }
         w
     }
+
+    /// 1D weights over a window of [`nodes_per_axis`](Self::nodes_per_axis) consecutive
+    /// candidates holding every included node, the excluded ones at zero. Computed without
+    /// branches on the particle's position (see [`ugimp::weight_or_zero`]). Not for CPDI.
+    #[inline(always)]
+    pub(crate) fn window_weights(self, xi: f64, ell: f64) -> AxisWindow {
+        let width = self.nodes_per_axis();
+        let inv_ell = 1.0 / ell;
+        // All four candidates, lane by lane (the compiler evaluates them as one vector), with a
+        // zero fifth lane for windows that start at the second candidate.
+        let (mut s, mut ds, mut included) = ([0.0; 5], [0.0; 5], [false; 5]);
+        for (k, &(node, _)) in CANDIDATES.iter().enumerate() {
+            (s[k], ds[k], included[k]) = self.candidate_weight(xi, node, ell, inv_ell);
+        }
+        // The window opens at the node before the cell when that node is included (Classic
+        // only has the cell's own two), and never runs past the fourth candidate.
+        let first = match self {
+            ShapeFunction::Classic => 1,
+            _ => usize::from(!included[0]).min(CANDIDATES.len() - width),
+        };
+        let mut window = AxisWindow {
+            start: first as isize - 1,
+            ..AxisWindow::default()
+        };
+        for k in 0..width {
+            window.s[k] = s[first + k];
+            window.ds[k] = ds[first + k];
+            window.included |= u8::from(included[first + k]) << k;
+        }
+        window
+    }
+
+    /// (s, ds/dξ_p, included) of the candidate node at natural coordinate `node`.
+    #[inline(always)]
+    fn candidate_weight(self, xi: f64, node: f64, ell: f64, inv_ell: f64) -> (f64, f64, bool) {
+        match self {
+            ShapeFunction::Classic => {
+                let (s, ds) = classic::weight(xi, node);
+                (s, ds, true)
+            }
+            ShapeFunction::UGimp => ugimp::weight_or_zero(xi - node, ell, inv_ell),
+            ShapeFunction::B2Spline => b2spline::weight_or_zero(xi - node),
+            ShapeFunction::B2Gimp => b2gimp::weight_or_zero(xi - node, ell, inv_ell),
+            ShapeFunction::LCpdi | ShapeFunction::QCpdi | ShapeFunction::B2Cpdi => {
+                unreachable!("CPDI weights are no tensor product")
+            }
+        }
+    }
 }
 
-/// Per-particle node lists, weights and gradients, with a fixed stride per family.
-#[derive(Debug, Clone)]
-pub struct ShapeBuffers<D: Dim> {
-    /// Slots per particle.
-    pub stride: usize,
-    /// Number of nodes each particle includes.
-    pub count: Vec<u16>,
-    /// Node numbers, `stride` per particle.
-    pub node: Vec<u32>,
-    /// S_ip, `stride` per particle.
-    pub s: Vec<f64>,
-    /// G_ip = ∇S_ip, `stride` per particle.
-    pub g: Vec<D::Vector>,
-    /// Axisymmetric hoop factor (N/r)_ip, `stride` per particle (empty in other analyses).
-    pub hoop: Vec<f64>,
+/// 1D weights of one particle along one axis over a fixed-width window of nodes.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct AxisWindow {
+    /// Offset of the window's first node from the cell's lower node (−1, 0 or 1).
+    pub start: isize,
+    /// s of each window node (0 where excluded).
+    pub s: [f64; 4],
+    /// ds/dξ_p of each window node (natural units; 0 where excluded).
+    pub ds: [f64; 4],
+    /// Bit k set when window node k is included.
+    pub included: u8,
 }
 
 /// What the shape layer needs of the method.
@@ -165,122 +191,6 @@ impl From<ShapeFunction> for ShapeOptions {
 pub struct DomainLeftGrid {
     /// The lowest-numbered such particle (0-based).
     pub particle: usize,
-}
-
-impl<D: Dim> ShapeBuffers<D> {
-    /// Buffers for `n` particles with shape family `shape` ([`ShapeFunction::stride`] slots
-    /// each); `axisymmetric` adds the hoop factors.
-    pub fn new(shape: ShapeFunction, n: usize, axisymmetric: bool) -> Self {
-        let stride = shape.stride(D::N);
-        ShapeBuffers {
-            stride,
-            count: vec![0; n],
-            node: vec![0; n * stride],
-            s: vec![0.0; n * stride],
-            g: vec![D::Vector::default(); n * stride],
-            hoop: if axisymmetric {
-                vec![0.0; n * stride]
-            } else {
-                Vec::new()
-            },
-        }
-    }
-
-    /// The hoop factors (N/r)_ip of particle `p` (axisymmetric analyses only).
-    #[inline(always)]
-    pub fn hoop_of(&self, p: usize) -> &[f64] {
-        let start = p * self.stride;
-        &self.hoop[start..start + self.count[p] as usize]
-    }
-
-    /// The included nodes of particle `p` with their S and G.
-    #[inline(always)]
-    pub fn of(&self, p: usize) -> (&[u32], &[f64], &[D::Vector]) {
-        let start = p * self.stride;
-        let end = start + self.count[p] as usize;
-        (
-            &self.node[start..end],
-            &self.s[start..end],
-            &self.g[start..end],
-        )
-    }
-
-    /// Fills the buffers for every particle from its start-of-step position, cell, half-size
-    /// and deformation gradient (the domain CPDI families need). Fails when a CPDI domain node
-    /// lies outside the grid, naming the lowest such particle whatever the thread count.
-    pub fn compute(
-        &mut self,
-        options: ShapeOptions,
-        grid: &RegularGrid<D>,
-        particles: &ParticleSet<D>,
-    ) -> Result<(), DomainLeftGrid> {
-        let stride = self.stride;
-        let domain = |p: usize| ParticleDomain {
-            position: &particles.position[p],
-            cell: particles.cell[p] as usize,
-            half_size: &particles.half_size[p],
-            def_grad: &particles.def_grad[p],
-        };
-        let first_outside = AtomicUsize::new(usize::MAX);
-        let parts = self
-            .count
-            .par_iter_mut()
-            .zip(self.node.par_chunks_mut(stride))
-            .zip(self.s.par_chunks_mut(stride))
-            .zip(self.g.par_chunks_mut(stride))
-            .enumerate()
-            .with_min_len(256);
-        if self.hoop.is_empty() {
-            parts.for_each(|(p, (((count, nodes), s), g))| {
-                *count = match particle_shape::<D>(options, grid, &domain(p), nodes, s, g) {
-                    Ok(k) => k as u16,
-                    Err(DomainNodeOutside) => {
-                        first_outside.fetch_min(p, Ordering::Relaxed);
-                        0
-                    }
-                };
-            });
-        } else {
-            // Axisymmetric analyses allow Classic, uGIMP and lCPDI (validated).
-            parts.zip(self.hoop.par_chunks_mut(stride)).for_each(
-                |((p, (((count, nodes), s), g)), hoop)| {
-                    let found = if options.family.is_cpdi() {
-                        cpdi::particle_shape::<D>(
-                            options.family,
-                            options.cpdi_rcrit,
-                            grid,
-                            &domain(p),
-                            nodes,
-                            s,
-                            g,
-                            Some(hoop),
-                        )
-                    } else {
-                        Ok(axisymmetric::particle_shape::<D>(
-                            options.family,
-                            grid,
-                            &domain(p),
-                            nodes,
-                            s,
-                            g,
-                            hoop,
-                        ))
-                    };
-                    *count = match found {
-                        Ok(k) => k as u16,
-                        Err(DomainNodeOutside) => {
-                            first_outside.fetch_min(p, Ordering::Relaxed);
-                            0
-                        }
-                    };
-                },
-            );
-        }
-        match first_outside.into_inner() {
-            usize::MAX => Ok(()),
-            particle => Err(DomainLeftGrid { particle }),
-        }
-    }
 }
 
 /// What a shape family may read of one particle.
@@ -360,8 +270,8 @@ pub(crate) fn natural_coordinates<D: Dim>(
     for a in 0..D::N {
         let lo = grid.min[a] + idx[a] as f64 * grid.h[a];
         let hi = grid.min[a] + (idx[a] + 1) as f64 * grid.h[a];
-        xi[a] = (2.0 * x[a] - lo - hi) / grid.h[a];
-        ell[a] = 2.0 * particle.half_size[a] / grid.h[a];
+        xi[a] = (2.0 * x[a] - lo - hi) * grid.inv_h[a];
+        ell[a] = 2.0 * particle.half_size[a] * grid.inv_h[a];
     }
     (idx, xi, ell)
 }
@@ -419,12 +329,24 @@ fn tensor_product<D: Dim>(
 /// sign(t) as NairnMPM uses it: +1 for t > 0, −1 otherwise.
 #[inline(always)]
 fn sign(t: f64) -> f64 {
-    if t > 0.0 {
-        1.0
-    } else {
-        -1.0
-    }
+    pick(t > 0.0, 1.0, -1.0)
 }
 
+/// `a` when `c`, else `b`, by bit masks: the compiler turns a plain `if` on floats into a
+/// branch, which the piece boundaries that particles sit on would make mispredict.
+#[inline(always)]
+fn pick(c: bool, a: f64, b: f64) -> f64 {
+    let mask = 0u64.wrapping_sub(u64::from(c));
+    f64::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
+}
+
+/// [`pick`] for two already evaluated pieces (s, ds) of a weight function.
+#[inline(always)]
+fn select(c: bool, a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    (pick(c, a.0, b.0), pick(c, a.1, b.1))
+}
+
+#[cfg(test)]
+mod cpdi_tests;
 #[cfg(test)]
 mod tests;

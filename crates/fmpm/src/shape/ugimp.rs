@@ -9,22 +9,30 @@
 //! Bardenhagen & Kober, "The generalized interpolation material point method", CMES 5,
 //! 477–496 (2004); `nairnmpm-behaviour.md` §4.
 
-use super::sign;
+use super::{select, sign};
 
-/// (s, ds/dt), or `None` when the node is outside the support.
-#[inline(always)]
+/// (s, ds/dt), or `None` when the node is outside the support (the tests' reference form).
+#[cfg(test)]
 pub fn weight(t: f64, ell: f64) -> Option<(f64, f64)> {
+    let (s, ds, included) = weight_or_zero(t, ell, 1.0 / ell);
+    included.then_some((s, ds))
+}
+
+/// (s, ds/dt, included), zero outside the support. Every piece is evaluated and the right one
+/// selected without branches: particles placed n per cell sit exactly on the piece boundaries,
+/// where a branch would be mispredicted about half the time. `inv_ell` = 1/ℓ, so that the
+/// pieces need no division.
+#[inline(always)]
+pub fn weight_or_zero(t: f64, ell: f64, inv_ell: f64) -> (f64, f64, bool) {
     let x = t.abs();
-    if x >= 2.0 + ell {
-        return None;
-    }
-    let (s, dsdx) = if x < ell {
-        (((4.0 - ell) * ell - x * x) / (4.0 * ell), -x / (2.0 * ell))
-    } else if x <= 2.0 - ell {
-        ((2.0 - x) / 2.0, -0.5)
-    } else {
-        let a = (2.0 + ell - x) / (4.0 * ell);
-        (2.0 * ell * a * a, -a)
-    };
-    Some((s, sign(t) * dsdx))
+    let quarter = 0.25 * inv_ell;
+    let inner = (((4.0 - ell) * ell - x * x) * quarter, -x * (0.5 * inv_ell));
+    let middle = ((2.0 - x) * 0.5, -0.5);
+    let a = (2.0 + ell - x) * quarter;
+    let outer = (2.0 * ell * a * a, -a);
+    let (s, dsdx) = select(x < ell, inner, select(x <= 2.0 - ell, middle, outer));
+    let included = x < 2.0 + ell;
+    let zero = (0.0, 0.0);
+    let (s, dsdx) = select(included, (s, dsdx), zero);
+    (s, sign(t) * dsdx, included)
 }

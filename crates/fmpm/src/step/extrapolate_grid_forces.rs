@@ -20,21 +20,21 @@ pub fn extrapolate_grid_forces<D: Dim>(
     nodes: &mut NodalFields<D>,
 ) {
     let force = Disjoint::new(&mut nodes.force);
-    let axisymmetric = !shapes.hoop.is_empty();
+    let axisymmetric = shapes.is_axisymmetric();
     plan.for_each(|p| {
-        let (node, s, g) = shapes.of(p);
         let m = particles.mass[p];
         let sig = &particles.stress[p];
         let fp = particles.external_force[p];
-        for (k, ((&i, &s_ip), g_ip)) in node.iter().zip(s).zip(g).enumerate() {
+        shapes.visit(p, |n| {
+            let (s_ip, g_ip) = (n.s, &n.g);
             // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
-            let f = unsafe { force.get(i as usize) };
+            let f = unsafe { force.get(n.node) };
             if D::N == 2 {
                 f[0] += -m * (sig[XX] * g_ip[0] + sig[XY] * g_ip[1]) + s_ip * fp[0];
                 f[1] += -m * (sig[XY] * g_ip[0] + sig[YY] * g_ip[1]) + s_ip * fp[1];
                 if axisymmetric {
                     // Hoop force −m σ̃_θθ (N/r)_ip on the radial component.
-                    f[0] -= m * sig[ZZ] * shapes.hoop[p * shapes.stride + k];
+                    f[0] -= m * sig[ZZ] * n.hoop;
                 }
             } else {
                 let z = 2 % D::N;
@@ -45,6 +45,6 @@ pub fn extrapolate_grid_forces<D: Dim>(
                 f[z] +=
                     -m * (sig[XZ] * g_ip[0] + sig[YZ] * g_ip[1] + sig[ZZ] * g_ip[z]) + s_ip * fp[z];
             }
-        }
+        });
     });
 }

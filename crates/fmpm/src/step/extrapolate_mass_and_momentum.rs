@@ -51,42 +51,49 @@ fn scatter_momentum<D: Dim>(
     nodes: &mut NodalFields<D>,
     with_mass: bool,
 ) {
-    let affine = !particles.velocity_gradient.is_empty();
     let mass = Disjoint::new(&mut nodes.mass);
     let momentum = Disjoint::new(&mut nodes.momentum);
     let active = Disjoint::new(&mut nodes.active);
+    let affine = !particles.velocity_gradient.is_empty();
     plan.for_each(|p| {
-        let (node, s, _) = shapes.of(p);
         let m_p = particles.mass[p];
         let v_p = particles.velocity[p];
+        // The velocity extrapolated to node i: v_p, or the affine field at x_i.
+        let affine_at = |x_p: &D::Vector, i: usize| {
+            let l = &particles.velocity_gradient[p];
+            let x_i = grid.node_position(i);
+            let mut v = v_p;
+            for a in 0..D::N {
+                for b in 0..D::N {
+                    v[a] += l[3 * a + b] * (x_i[b] - x_p[b]);
+                }
+            }
+            v
+        };
         let mut x_p = D::Vector::default();
         if affine {
-            for (&i, &s_ip) in node.iter().zip(s) {
-                axpy::<D>(&mut x_p, s_ip, &grid.node_position(i as usize));
-            }
+            shapes.visit(p, |n| axpy::<D>(&mut x_p, n.s, &grid.node_position(n.node)));
         }
-        for (&i, &s_ip) in node.iter().zip(s) {
-            let i = i as usize;
-            let w = s_ip * m_p;
-            let mut v = v_p;
-            if affine {
-                let l = &particles.velocity_gradient[p];
-                let x_i = grid.node_position(i);
-                for a in 0..D::N {
-                    for b in 0..D::N {
-                        v[a] += l[3 * a + b] * (x_i[b] - x_p[b]);
-                    }
-                }
-            }
-            // SAFETY: the scatter plan visits particles so that no two running at once share
-            // a node (see `crate::scatter`).
-            unsafe {
-                axpy::<D>(momentum.get(i), w, &v);
+        // SAFETY (all three closures): the scatter plan visits particles so that no two
+        // running at once share a node (see `crate::scatter`).
+        match (affine, with_mass) {
+            (false, true) => shapes.visit(p, |n| unsafe {
+                let w = n.s * m_p;
+                axpy::<D>(momentum.get(n.node), w, &v_p);
+                *mass.get(n.node) += w;
+                *active.get(n.node) |= n.included;
+            }),
+            (false, false) => shapes.visit(p, |n| unsafe {
+                axpy::<D>(momentum.get(n.node), n.s * m_p, &v_p);
+            }),
+            (true, _) => shapes.visit(p, |n| unsafe {
+                let w = n.s * m_p;
+                axpy::<D>(momentum.get(n.node), w, &affine_at(&x_p, n.node));
                 if with_mass {
-                    *mass.get(i) += w;
-                    *active.get(i) = true;
+                    *mass.get(n.node) += w;
+                    *active.get(n.node) |= n.included;
                 }
-            }
+            }),
         }
     });
 }

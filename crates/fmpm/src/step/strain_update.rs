@@ -40,7 +40,7 @@ pub(crate) fn strain_update<D: Dim>(
         work_energy,
         ..
     } = particles;
-    let axisymmetric = !shapes.hoop.is_empty();
+    let axisymmetric = shapes.is_axisymmetric();
     (
         stress.par_iter_mut(),
         pressure.par_iter_mut(),
@@ -53,22 +53,19 @@ pub(crate) fn strain_update<D: Dim>(
         .enumerate()
         .with_min_len(256)
         .try_for_each(|(p, (stress, pressure, f, b, j, w))| {
-            let (node, _, g) = shapes.of(p);
             let mut du = [[0.0; 3]; 3];
-            for (&i, g_ip) in node.iter().zip(g) {
-                let v = &velocity[i as usize];
+            shapes.visit(p, |n| {
+                let v = &velocity[n.node];
                 for a in 0..D::N {
                     for c in 0..D::N {
-                        du[a][c] += v[a] * g_ip[c];
+                        du[a][c] += v[a] * n.g[c];
                     }
                 }
-            }
-            if axisymmetric {
-                // Hoop rate Σ_i v_r,i (N/r)_ip.
-                for (&i, hoop) in node.iter().zip(shapes.hoop_of(p)) {
-                    du[2][2] += velocity[i as usize][0] * hoop;
+                if axisymmetric {
+                    // Hoop rate Σ_i v_r,i (N/r)_ip.
+                    du[2][2] += v[0] * n.hoop;
                 }
-            }
+            });
             for row in du.iter_mut() {
                 for x in row.iter_mut() {
                     *x *= dt_s;

@@ -93,15 +93,14 @@ fn track_velocity_gradient<D: Dim>(
         .enumerate()
         .with_min_len(256)
         .for_each(|(p, l)| {
-            let (node, _, g) = shapes.of(p);
             *l = [0.0; 9];
-            for (&i, g_ip) in node.iter().zip(g) {
+            shapes.visit(p, |n| {
                 for a in 0..D::N {
                     for b in 0..D::N {
-                        l[3 * a + b] += v[i as usize][a] * g_ip[b];
+                        l[3 * a + b] += v[n.node][a] * n.g[b];
                     }
                 }
-            }
+            });
         });
 }
 
@@ -116,9 +115,10 @@ fn updated_lumped_velocity<D: Dim>(nodes: &NodalFields<D>, scratch: &mut NodalSc
         .for_each(|(i, (v, a))| {
             let m = nodes.mass[i];
             if m != 0.0 {
+                let inv_m = 1.0 / m;
                 for k in 0..D::N {
-                    v[k] = nodes.momentum[i][k] / m;
-                    a[k] = nodes.force[i][k] / m;
+                    v[k] = nodes.momentum[i][k] * inv_m;
+                    a[k] = nodes.force[i][k] * inv_m;
                 }
             } else {
                 *v = D::Vector::default();

@@ -43,16 +43,13 @@ pub(crate) fn full_mass_loop<D: Dim>(
         let inc: &[D::Vector] = increment;
         let q = Disjoint::new(correction);
         plan.for_each(|p| {
-            let (node, s, _) = shapes.of(p);
             let mut w = D::Vector::default();
-            for (&j, &s_pj) in node.iter().zip(s) {
-                axpy::<D>(&mut w, s_pj, &inc[j as usize]);
-            }
+            shapes.visit(p, |n| axpy::<D>(&mut w, n.s, &inc[n.node]));
             let m_p = particle_mass[p];
-            for (&i, &s_pi) in node.iter().zip(s) {
+            shapes.visit(p, |n| {
                 // SAFETY: the plan keeps concurrently visited particles node-disjoint.
-                axpy::<D>(unsafe { q.get(i as usize) }, m_p * s_pi, &w);
-            }
+                axpy::<D>(unsafe { q.get(n.node) }, m_p * n.s, &w);
+            });
         });
         increment
             .par_iter_mut()
@@ -195,10 +192,15 @@ mod tests {
         }
         let mut mt = vec![vec![0.0; active.len()]; active.len()];
         for p in 0..sim.particles.len() {
-            let (node, s, _) = sim.shapes.of(p);
-            for (&i, &si) in node.iter().zip(s) {
-                for (&j, &sj) in node.iter().zip(s) {
-                    mt[row[i as usize]][row[j as usize]] += sim.particles.mass[p] * si * sj;
+            let mut list = Vec::new();
+            sim.shapes.visit(p, |n| {
+                if n.included {
+                    list.push((n.node, n.s))
+                }
+            });
+            for &(i, si) in &list {
+                for &(j, sj) in &list {
+                    mt[row[i]][row[j]] += sim.particles.mass[p] * si * sj;
                 }
             }
         }

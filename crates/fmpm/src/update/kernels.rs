@@ -69,16 +69,14 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
         .enumerate()
         .with_min_len(256)
         .try_for_each(|(p, (x, v))| {
-            let (node, s, _) = shapes.of(p);
             let mut sv = D::Vector::default();
             let mut sa = D::Vector::default();
-            for (&i, &s_ip) in node.iter().zip(s) {
-                let i = i as usize;
+            shapes.visit(p, |n| {
                 for k in 0..D::N {
-                    sv[k] += s_ip * vel[i][k];
-                    sa[k] += s_ip * acc[i][k];
+                    sv[k] += n.s * vel[n.node][k];
+                    sa[k] += n.s * acc[n.node][k];
                 }
-            }
+            });
             let ap = alpha_p[material[p] as usize];
             for k in 0..D::N {
                 K::apply(sv[k], sa[k], &mut x[k], &mut v[k], alpha_g, ap, dt);

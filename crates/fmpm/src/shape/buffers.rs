@@ -1,0 +1,479 @@
+//! The per-step shape-function buffers and the one way every stage reads them.
+//!
+//! Two layouts hold the same S_ip and G_ip:
+//!
+//! - **Separable** (Classic, uGIMP, B2SPLINE, B2GIMP on a regular grid, planar or 3D): each
+//!   particle keeps its lowest node, the node count per axis and the 1D weights s_a and
+//!   derivatives ds_a/dx_a per axis. The products S = Π s_a and G_a = (ds_a/dx_a) Π_{b≠a} s_b
+//!   are formed while a stage visits the nodes. This moves 136 bytes per particle in 2D and 200
+//!   in 3D through every pass instead of the 252 and 972 of the full lists, which is what the
+//!   step's speed is bound by (`docs/performance.md`).
+//! - **Listed** (CPDI families, tartan grids, axisymmetric analyses): each particle keeps its
+//!   node numbers with S, G and, in axisymmetric analyses, the hoop factor (N/r)_ip, because
+//!   these are no tensor product of per-axis weights.
+//!
+//! Stages read either layout through [`ShapeBuffers::visit`], which gives the nodes of a
+//! particle in the same order (x fastest) for both.
+
+use super::{
+    axisymmetric, cpdi, natural_coordinates, particle_shape, DomainLeftGrid, DomainNodeOutside,
+    ParticleDomain, ShapeOptions,
+};
+use crate::dim::Dim;
+use crate::grid::RegularGrid;
+use crate::model::ShapeFunction;
+use crate::particles::ParticleSet;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// One node of one particle as a stage sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct NodeShape<D: Dim> {
+    /// Node number.
+    pub node: usize,
+    /// S_ip.
+    pub s: f64,
+    /// G_ip = ∇S_ip.
+    pub g: D::Vector,
+    /// Axisymmetric hoop factor (N/r)_ip; 0 in other analyses.
+    pub hoop: f64,
+    /// False for the zero-weight nodes the separable layout pads each axis with: they add
+    /// nothing and must not make the node active.
+    pub included: bool,
+}
+
+/// The 1D weights of one particle along one axis (separable layout): s and ds/dx of the
+/// included nodes, in node order, unused entries zero.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AxisRow {
+    /// s_a of each included node.
+    pub s: [f64; 4],
+    /// ds_a/dx_a of each included node (length⁻¹).
+    pub ds: [f64; 4],
+}
+
+/// Separable storage: per particle the first node of a window of `width` nodes per axis, which
+/// nodes of the window it includes, and `D::N` axis rows over the window.
+///
+/// The window has the same width for every particle (the family's nodes per axis), the
+/// excluded nodes at its ends carrying zero weights: every stage then runs loops of a fixed
+/// trip count, which the processor predicts, where the included count (2 or 3 for uGIMP)
+/// changes from particle to particle at random as particles cross the support edges.
+#[derive(Debug, Clone, Default)]
+struct Separable {
+    /// Nodes per axis of every window.
+    width: usize,
+    /// First node of each particle's window.
+    base: Vec<u32>,
+    /// Per axis, bit k set when window node k is included.
+    included: Vec<[u8; 4]>,
+    /// `D::N` rows per particle.
+    rows: Vec<AxisRow>,
+    /// Node stride per axis, copied from the grid.
+    node_stride: [usize; 3],
+}
+
+/// Listed storage: per particle up to `stride` nodes with S, G and hoop factors.
+#[derive(Debug, Clone)]
+struct Listed<D: Dim> {
+    stride: usize,
+    count: Vec<u16>,
+    node: Vec<u32>,
+    s: Vec<f64>,
+    g: Vec<D::Vector>,
+    /// Axisymmetric hoop factors, empty in other analyses.
+    hoop: Vec<f64>,
+}
+
+/// Per-particle shape functions of the current step, in the layout the family and grid allow.
+#[derive(Debug, Clone)]
+pub struct ShapeBuffers<D: Dim> {
+    separable: Option<Separable>,
+    listed: Listed<D>,
+}
+
+impl<D: Dim> ShapeBuffers<D> {
+    /// Buffers for `n` particles of shape family `shape` on `grid`; `axisymmetric` adds the hoop
+    /// factors. The separable layout is chosen wherever the family allows it.
+    pub fn new(shape: ShapeFunction, grid: &RegularGrid<D>, n: usize, axisymmetric: bool) -> Self {
+        let separable = !shape.is_cpdi() && !grid.is_tartan() && !axisymmetric;
+        Self::with_layout(shape, grid, n, axisymmetric, separable)
+    }
+
+    fn with_layout(
+        shape: ShapeFunction,
+        grid: &RegularGrid<D>,
+        n: usize,
+        axisymmetric: bool,
+        separable: bool,
+    ) -> Self {
+        let listed_n = if separable { 0 } else { n };
+        let stride = shape.stride(D::N);
+        let mut node_stride = [0; 3];
+        node_stride[..D::N].copy_from_slice(grid.node_stride.as_ref());
+        ShapeBuffers {
+            separable: separable.then(|| Separable {
+                width: shape.nodes_per_axis(),
+                base: vec![0; n],
+                included: vec![[0; 4]; n],
+                rows: vec![AxisRow::default(); n * D::N],
+                node_stride,
+            }),
+            listed: Listed {
+                stride,
+                count: vec![0; listed_n],
+                node: vec![0; listed_n * stride],
+                s: vec![0.0; listed_n * stride],
+                g: vec![D::Vector::default(); listed_n * stride],
+                hoop: if axisymmetric {
+                    vec![0.0; listed_n * stride]
+                } else {
+                    Vec::new()
+                },
+            },
+        }
+    }
+
+    /// True when the buffers carry axisymmetric hoop factors.
+    #[inline(always)]
+    pub fn is_axisymmetric(&self) -> bool {
+        !self.listed.hoop.is_empty()
+    }
+
+    /// Bytes held by the buffers.
+    pub fn memory_bytes(&self) -> usize {
+        fn bytes<T>(v: &[T]) -> usize {
+            std::mem::size_of_val(v)
+        }
+        let l = &self.listed;
+        let listed = bytes(&l.count) + bytes(&l.node) + bytes(&l.s) + bytes(&l.g) + bytes(&l.hoop);
+        listed
+            + self
+                .separable
+                .as_ref()
+                .map_or(0, |s| bytes(&s.base) + bytes(&s.included) + bytes(&s.rows))
+    }
+
+    /// Calls `f` for every node particle `p` includes, x fastest, with its S, G and hoop factor.
+    #[inline(always)]
+    pub fn visit(&self, p: usize, mut f: impl FnMut(NodeShape<D>)) {
+        match &self.separable {
+            Some(sep) => sep.visit::<D>(p, f),
+            None => {
+                let l = &self.listed;
+                let start = p * l.stride;
+                let end = start + l.count[p] as usize;
+                let hoop = |k: usize| if l.hoop.is_empty() { 0.0 } else { l.hoop[k] };
+                for k in start..end {
+                    f(NodeShape {
+                        node: l.node[k] as usize,
+                        s: l.s[k],
+                        g: l.g[k],
+                        hoop: hoop(k),
+                        included: true,
+                    });
+                }
+            }
+        }
+    }
+
+    /// Fills the buffers for every particle from its start-of-step position, cell, half-size
+    /// and deformation gradient (the domain CPDI families need). Fails when a CPDI domain node
+    /// lies outside the grid, naming the lowest such particle whatever the thread count.
+    ///
+    /// # Panics
+    /// When a node number lies outside `grid` (a defect of the shape layer: particles never
+    /// sit in the border cells). The scatters rely on this check instead of checking every
+    /// nodal write.
+    pub fn compute(
+        &mut self,
+        options: ShapeOptions,
+        grid: &RegularGrid<D>,
+        particles: &ParticleSet<D>,
+    ) -> Result<(), DomainLeftGrid> {
+        let highest = match &mut self.separable {
+            Some(sep) => {
+                sep.compute(options.family, grid, particles);
+                sep.highest_node::<D>()
+            }
+            None => {
+                self.listed.compute(options, grid, particles)?;
+                self.listed.node.par_iter().copied().max().unwrap_or(0) as usize
+            }
+        };
+        assert!(
+            particles.len() == 0 || highest < grid.node_count(),
+            "shape functions reach node {highest}, outside the grid ({} nodes)",
+            grid.node_count()
+        );
+        Ok(())
+    }
+}
+
+/// What a shape family may read of particle `p`.
+#[inline(always)]
+fn domain_of<D: Dim>(particles: &ParticleSet<D>, p: usize) -> ParticleDomain<'_, D> {
+    ParticleDomain {
+        position: &particles.position[p],
+        cell: particles.cell[p] as usize,
+        half_size: &particles.half_size[p],
+        def_grad: &particles.def_grad[p],
+    }
+}
+
+impl Separable {
+    /// Dispatches on the window width once per particle (always the same branch), so that each
+    /// width runs fully unrolled loops.
+    #[inline(always)]
+    fn visit<D: Dim>(&self, p: usize, f: impl FnMut(NodeShape<D>)) {
+        match self.width {
+            2 => self.visit_window::<D, 2>(p, f),
+            3 => self.visit_window::<D, 3>(p, f),
+            _ => self.visit_window::<D, 4>(p, f),
+        }
+    }
+
+    #[inline(always)]
+    fn visit_window<D: Dim, const W: usize>(&self, p: usize, mut f: impl FnMut(NodeShape<D>)) {
+        let width = W;
+        let mask = self.included[p];
+        let rows = &self.rows[p * D::N..(p + 1) * D::N];
+        let base = self.base[p] as usize;
+        let (x_row, y_row) = (&rows[0], &rows[1]);
+        let nz = if D::N == 3 { width } else { 1 };
+        for iz in 0..nz {
+            let mz = if D::N == 3 { mask[2] >> iz } else { 1 };
+            // In 2D s_z = 1 and ds_z = 0, so the products below are exact copies of s_y, ds_y.
+            let (sz, dsz) = if D::N == 3 {
+                (rows[2 % D::N].s[iz], rows[2 % D::N].ds[iz])
+            } else {
+                (1.0, 0.0)
+            };
+            let plane = base + iz * self.node_stride[2];
+            for iy in 0..width {
+                let (sy, dsy) = (y_row.s[iy], y_row.ds[iy]);
+                let (syz, dsy_sz, sy_dsz) = (sy * sz, dsy * sz, sy * dsz);
+                let myz = mz & (mask[1] >> iy);
+                let line = plane + iy * self.node_stride[1];
+                for ix in 0..width {
+                    let (sx, dsx) = (x_row.s[ix], x_row.ds[ix]);
+                    let mut g = D::Vector::default();
+                    g[0] = dsx * syz;
+                    g[1] = sx * dsy_sz;
+                    if D::N == 3 {
+                        g[2 % D::N] = sx * sy_dsz;
+                    }
+                    f(NodeShape {
+                        node: line + ix,
+                        s: sx * syz,
+                        g,
+                        hoop: 0.0,
+                        included: (myz & (mask[0] >> ix) & 1) != 0,
+                    });
+                }
+            }
+        }
+    }
+
+    /// The highest node number any window reaches.
+    fn highest_node<D: Dim>(&self) -> usize {
+        let reach: usize = (0..D::N)
+            .map(|a| (self.width - 1) * self.node_stride[a])
+            .sum();
+        self.base.par_iter().copied().max().unwrap_or(0) as usize + reach
+    }
+
+    /// Fills the windows of every particle; each family gets its own copy of the loop, with
+    /// the weight function inlined.
+    fn compute<D: Dim>(
+        &mut self,
+        family: ShapeFunction,
+        grid: &RegularGrid<D>,
+        particles: &ParticleSet<D>,
+    ) {
+        use ShapeFunction as F;
+        let (g, pts) = (grid, particles);
+        match family {
+            F::Classic => self.fill(g, pts, |xi, ell| F::Classic.window_weights(xi, ell)),
+            F::UGimp => self.fill(g, pts, |xi, ell| F::UGimp.window_weights(xi, ell)),
+            F::B2Spline => self.fill(g, pts, |xi, ell| F::B2Spline.window_weights(xi, ell)),
+            F::B2Gimp => self.fill(g, pts, |xi, ell| F::B2Gimp.window_weights(xi, ell)),
+            F::LCpdi | F::QCpdi | F::B2Cpdi => unreachable!("CPDI uses the listed layout"),
+        }
+    }
+
+    #[inline(always)]
+    fn fill<D: Dim>(
+        &mut self,
+        grid: &RegularGrid<D>,
+        particles: &ParticleSet<D>,
+        window: impl Fn(f64, f64) -> super::AxisWindow + Sync,
+    ) {
+        let node_stride = self.node_stride;
+        self.base
+            .par_iter_mut()
+            .zip(self.included.par_iter_mut())
+            .zip(self.rows.par_chunks_mut(D::N))
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(p, ((base, included), rows))| {
+                let (idx, xi, ell) = natural_coordinates(grid, &domain_of(particles, p));
+                let mut first = grid.node_number(&idx) as isize;
+                for a in 0..D::N {
+                    let w = window(xi[a], ell[a]);
+                    let scale = 2.0 * grid.inv_h[a];
+                    rows[a] = AxisRow {
+                        s: w.s,
+                        ds: w.ds.map(|d| d * scale),
+                    };
+                    included[a] = w.included;
+                    first += w.start * node_stride[a] as isize;
+                }
+                *base = first as u32;
+            });
+    }
+}
+
+impl<D: Dim> Listed<D> {
+    fn compute(
+        &mut self,
+        options: ShapeOptions,
+        grid: &RegularGrid<D>,
+        particles: &ParticleSet<D>,
+    ) -> Result<(), DomainLeftGrid> {
+        let stride = self.stride;
+        let first_outside = AtomicUsize::new(usize::MAX);
+        let record = |p: usize, found: Result<usize, DomainNodeOutside>| match found {
+            Ok(k) => k as u16,
+            Err(DomainNodeOutside) => {
+                first_outside.fetch_min(p, Ordering::Relaxed);
+                0
+            }
+        };
+        let parts = self
+            .count
+            .par_iter_mut()
+            .zip(self.node.par_chunks_mut(stride))
+            .zip(self.s.par_chunks_mut(stride))
+            .zip(self.g.par_chunks_mut(stride))
+            .enumerate()
+            .with_min_len(256);
+        if self.hoop.is_empty() {
+            parts.for_each(|(p, (((count, nodes), s), g))| {
+                let domain = domain_of(particles, p);
+                *count = record(p, particle_shape::<D>(options, grid, &domain, nodes, s, g));
+            });
+        } else {
+            // Axisymmetric analyses allow Classic, uGIMP and lCPDI (validated).
+            parts.zip(self.hoop.par_chunks_mut(stride)).for_each(
+                |((p, (((count, nodes), s), g)), hoop)| {
+                    let domain = domain_of(particles, p);
+                    let found = if options.family.is_cpdi() {
+                        cpdi::particle_shape::<D>(
+                            options.family,
+                            options.cpdi_rcrit,
+                            grid,
+                            &domain,
+                            nodes,
+                            s,
+                            g,
+                            Some(hoop),
+                        )
+                    } else {
+                        Ok(axisymmetric::particle_shape::<D>(
+                            options.family,
+                            grid,
+                            &domain,
+                            nodes,
+                            s,
+                            g,
+                            hoop,
+                        ))
+                    };
+                    *count = record(p, found);
+                },
+            );
+        }
+        match first_outside.into_inner() {
+            usize::MAX => Ok(()),
+            particle => Err(DomainLeftGrid { particle }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The separable layout gives the same nodes, S and G as the listed one.
+
+    use super::*;
+    use crate::dim::{D2, D3};
+    use crate::model::{AxisSpec, GridSpec};
+    use crate::particles::NewParticle;
+
+    fn check<D: Dim>(family: ShapeFunction) {
+        let axes = (0..D::N)
+            .map(|a| AxisSpec::with_cell_size(0.0, 8.0, 1.0 + 0.25 * a as f64))
+            .collect();
+        let grid = RegularGrid::<D>::new(&GridSpec::regular(axes, 1.0)).unwrap();
+        let mut pts = ParticleSet::<D>::default();
+        for k in 0..40 {
+            let mut x = D::Vector::default();
+            let mut half = D::Vector::default();
+            for a in 0..D::N {
+                let f = ((k * (7 + 3 * a) + a) % 41) as f64 / 41.0;
+                x[a] = grid.user_min[a] + (2.0 + 3.0 * f) * grid.h[a];
+                half[a] = 0.5 * grid.h[a] / (1 + k % 3) as f64;
+            }
+            let cell = grid.cell_number(&grid.cell_of(&x).unwrap()) as u32;
+            pts.push(NewParticle {
+                position: x,
+                velocity: D::Vector::default(),
+                mass: 1.0,
+                half_size: half,
+                thickness: 1.0,
+                material: 0,
+                angle: 0.0,
+                cell,
+                temperature: 0.0,
+            });
+        }
+        let n = pts.len();
+        let mut separable = ShapeBuffers::new(family, &grid, n, false);
+        assert!(separable.separable.is_some());
+        separable.compute(family.into(), &grid, &pts).unwrap();
+        let mut listed = ShapeBuffers::with_layout(family, &grid, n, false, false);
+        listed.compute(family.into(), &grid, &pts).unwrap();
+        for p in 0..n {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            separable.visit(p, |c| {
+                if c.included {
+                    a.push(c)
+                } else {
+                    assert_eq!((c.s, c.g), (0.0, D::Vector::default()));
+                }
+            });
+            listed.visit(p, |c| b.push(c));
+            assert_eq!(a.len(), b.len(), "{family:?} particle {p}");
+            for (x, y) in a.iter().zip(&b) {
+                assert_eq!(x.node, y.node, "{family:?} particle {p}");
+                assert!((x.s - y.s).abs() <= 1e-15, "{family:?} S");
+                for d in 0..D::N {
+                    assert!((x.g[d] - y.g[d]).abs() <= 1e-14 * (1.0 + y.g[d].abs()));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn separable_layout_matches_the_listed_one_for_every_tensor_family() {
+        for family in [
+            ShapeFunction::Classic,
+            ShapeFunction::UGimp,
+            ShapeFunction::B2Spline,
+            ShapeFunction::B2Gimp,
+        ] {
+            check::<D2>(family);
+            check::<D3>(family);
+        }
+    }
+}

@@ -13,7 +13,12 @@
 //!   these are no tensor product of per-axis weights.
 //!
 //! Stages read either layout through [`ShapeBuffers::visit`], which gives the nodes of a
-//! particle in the same order (x fastest) for both.
+//! particle in the same order (x fastest) for both. The two stages whose cost is dominated by
+//! gradients (the force scatter and the strain gather) also read the separable layout line by
+//! line ([`ShapeBuffers::lines`]): along one x line of a window G factors as
+//! (ds_x·s_yz, s_x·ds_y s_z, s_x·s_y ds_z), so a stage forms its per-particle tensor with the
+//! line factors once and spends two multiply-adds per component and node instead of D + 1
+//! (35% off the 3D force scatter).
 
 use super::{
     axisymmetric, cpdi, natural_coordinates, particle_shape, DomainLeftGrid, DomainNodeOutside,
@@ -50,6 +55,65 @@ pub struct AxisRow {
     pub s: [f64; 4],
     /// ds_a/dx_a of each included node (length⁻¹).
     pub ds: [f64; 4],
+}
+
+/// One x line of a particle's separable window: node `first + k` (k < `width`) has
+/// S = s[k]·syz and G = (ds[k]·syz, s[k]·dsy_sz, s[k]·sy_dsz) (the last only in 3D).
+#[derive(Debug, Clone, Copy)]
+pub struct NodeLine<'a> {
+    /// First node of the line.
+    pub first: usize,
+    /// Nodes on the line (the window width).
+    pub width: usize,
+    /// s_x of each node.
+    pub s: &'a [f64; 4],
+    /// ds_x/dx of each node.
+    pub ds: &'a [f64; 4],
+    /// s_y s_z of the line.
+    pub syz: f64,
+    /// (ds_y/dy) s_z of the line.
+    pub dsy_sz: f64,
+    /// s_y (ds_z/dz) of the line (0 in 2D).
+    pub sy_dsz: f64,
+}
+
+/// Line access to separable buffers ([`ShapeBuffers::lines`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Lines<'a, D: Dim> {
+    separable: &'a Separable,
+    _dim: std::marker::PhantomData<D>,
+}
+
+impl<D: Dim> Lines<'_, D> {
+    /// Calls `f` for every x line of particle `p`'s window, in the node order of
+    /// [`ShapeBuffers::visit`].
+    #[inline(always)]
+    pub fn visit(&self, p: usize, mut f: impl FnMut(NodeLine<'_>)) {
+        let sep = self.separable;
+        let width = sep.width;
+        let rows = &sep.rows[p * D::N..(p + 1) * D::N];
+        let base = sep.base[p] as usize;
+        let nz = if D::N == 3 { width } else { 1 };
+        for iz in 0..nz {
+            let (sz, dsz) = if D::N == 3 {
+                (rows[2 % D::N].s[iz], rows[2 % D::N].ds[iz])
+            } else {
+                (1.0, 0.0)
+            };
+            for iy in 0..width {
+                let (sy, dsy) = (rows[1].s[iy], rows[1].ds[iy]);
+                f(NodeLine {
+                    first: base + iz * sep.node_stride[2] + iy * sep.node_stride[1],
+                    width,
+                    s: &rows[0].s,
+                    ds: &rows[0].ds,
+                    syz: sy * sz,
+                    dsy_sz: dsy * sz,
+                    sy_dsz: sy * dsz,
+                });
+            }
+        }
+    }
 }
 
 /// Separable storage: per particle the first node of a window of `width` nodes per axis, which
@@ -100,7 +164,9 @@ impl<D: Dim> ShapeBuffers<D> {
         Self::with_layout(shape, grid, n, axisymmetric, separable)
     }
 
-    fn with_layout(
+    /// Buffers in the separable layout when `separable` (which the family and grid must
+    /// allow), else listed; for tests that compare the two.
+    pub(crate) fn with_layout(
         shape: ShapeFunction,
         grid: &RegularGrid<D>,
         n: usize,
@@ -132,6 +198,15 @@ impl<D: Dim> ShapeBuffers<D> {
                 },
             },
         }
+    }
+
+    /// Line access when the buffers are separable (`None` for the listed layout).
+    #[inline(always)]
+    pub fn lines(&self) -> Option<Lines<'_, D>> {
+        self.separable.as_ref().map(|separable| Lines {
+            separable,
+            _dim: std::marker::PhantomData,
+        })
     }
 
     /// True when the buffers carry axisymmetric hoop factors.

@@ -20,31 +20,160 @@ pub fn extrapolate_grid_forces<D: Dim>(
     nodes: &mut NodalFields<D>,
 ) {
     let force = Disjoint::new(&mut nodes.force);
-    let axisymmetric = shapes.is_axisymmetric();
-    plan.for_each(|p| {
-        let m = particles.mass[p];
-        let sig = &particles.stress[p];
-        let fp = particles.external_force[p];
-        shapes.visit(p, |n| {
-            let (s_ip, g_ip) = (n.s, &n.g);
-            // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
-            let f = unsafe { force.get(n.node) };
-            if D::N == 2 {
-                f[0] += -m * (sig[XX] * g_ip[0] + sig[XY] * g_ip[1]) + s_ip * fp[0];
-                f[1] += -m * (sig[XY] * g_ip[0] + sig[YY] * g_ip[1]) + s_ip * fp[1];
-                if axisymmetric {
-                    // Hoop force −m σ̃_θθ (N/r)_ip on the radial component.
-                    f[0] -= m * sig[ZZ] * n.hoop;
+    // −m_p σ̃_p as a full 3×3 matrix (rows and columns beyond D unused) and F_p.
+    let loads = |p: usize| {
+        let (m, s) = (particles.mass[p], &particles.stress[p]);
+        let sigma = [
+            [s[XX], s[XY], s[XZ]],
+            [s[XY], s[YY], s[YZ]],
+            [s[XZ], s[YZ], s[ZZ]],
+        ]
+        .map(|row| row.map(|x| -m * x));
+        (sigma, particles.external_force[p])
+    };
+    match shapes.lines().filter(|_| D::N == 3) {
+        // In 3D on separable buffers (in 2D the direct form is as fast):
+        // f_k = σm·G_k + S_k F along a line is P ds_k + Q s_k, with P = σm[:,0] s_yz and
+        // Q = σm[:,1] ds_y s_z + σm[:,2] s_y ds_z + F s_yz.
+        Some(lines) => plan.for_each(|p| {
+            let (sigma, fp) = loads(p);
+            lines.visit(p, |line| {
+                let (mut pk, mut qk) = (D::Vector::default(), D::Vector::default());
+                for a in 0..D::N {
+                    pk[a] = sigma[a][0] * line.syz;
+                    qk[a] = sigma[a][1] * line.dsy_sz + fp[a] * line.syz;
+                    if D::N == 3 {
+                        qk[a] += sigma[a][2] * line.sy_dsz;
+                    }
                 }
-            } else {
-                let z = 2 % D::N;
-                f[0] +=
-                    -m * (sig[XX] * g_ip[0] + sig[XY] * g_ip[1] + sig[XZ] * g_ip[z]) + s_ip * fp[0];
-                f[1] +=
-                    -m * (sig[XY] * g_ip[0] + sig[YY] * g_ip[1] + sig[YZ] * g_ip[z]) + s_ip * fp[1];
-                f[z] +=
-                    -m * (sig[XZ] * g_ip[0] + sig[YZ] * g_ip[1] + sig[ZZ] * g_ip[z]) + s_ip * fp[z];
+                for k in 0..line.width {
+                    // SAFETY: the scatter plan keeps concurrently visited particles
+                    // node-disjoint.
+                    let f = unsafe { force.get(line.first + k) };
+                    for a in 0..D::N {
+                        f[a] += pk[a] * line.ds[k] + qk[a] * line.s[k];
+                    }
+                }
+            });
+        }),
+        None => {
+            let axisymmetric = shapes.is_axisymmetric();
+            plan.for_each(|p| {
+                let (sigma, fp) = loads(p);
+                shapes.visit(p, |n| {
+                    // SAFETY: the scatter plan keeps concurrently visited particles
+                    // node-disjoint.
+                    let f = unsafe { force.get(n.node) };
+                    for a in 0..D::N {
+                        let mut fa = n.s * fp[a];
+                        for b in 0..D::N {
+                            fa += sigma[a][b] * n.g[b];
+                        }
+                        f[a] += fa;
+                    }
+                    if axisymmetric {
+                        // Hoop force −m σ̃_θθ (N/r)_ip on the radial component.
+                        f[0] += sigma[2][2] * n.hoop;
+                    }
+                });
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The line forms (3D, separable buffers) of the force scatter and of the velocity
+    //! gradient against the per-node forms on listed buffers of the same particles.
+
+    use super::*;
+    use crate::dim::{D2, D3};
+    use crate::grid::RegularGrid;
+    use crate::model::{AxisSpec, GridSpec, ShapeFunction};
+    use crate::particles::NewParticle;
+    use crate::step::strain_update::velocity_gradient;
+
+    fn check<D: Dim>(family: ShapeFunction) {
+        let axes = (0..D::N)
+            .map(|a| AxisSpec::with_cell_size(0.0, 6.0, 1.0 + 0.25 * a as f64))
+            .collect();
+        let grid = RegularGrid::<D>::new(&GridSpec::regular(axes, 1.0)).unwrap();
+        let mut pts = ParticleSet::<D>::default();
+        for k in 0..60 {
+            let (mut x, mut half) = (D::Vector::default(), D::Vector::default());
+            for a in 0..D::N {
+                let f = ((k * (5 + 2 * a) + 3 * a) % 37) as f64 / 37.0;
+                x[a] = grid.user_min[a] + (1.5 + 2.0 * f) * grid.h[a];
+                half[a] = 0.25 * grid.h[a];
             }
-        });
-    });
+            let cell = grid.cell_number(&grid.cell_of(&x).unwrap()) as u32;
+            pts.push(NewParticle {
+                position: x,
+                velocity: D::Vector::default(),
+                mass: 1.0 + 0.1 * k as f64,
+                half_size: half,
+                thickness: 1.0,
+                material: 0,
+                angle: 0.0,
+                cell,
+                temperature: 0.0,
+            });
+            let last = pts.len() - 1;
+            pts.stress[last] = [1.0, -2.0, 0.5, 0.3 * k as f64, -0.7, 1.1].map(|s| s * 1e3);
+            pts.external_force[last] = D::from3([0.3, -0.2, 0.1]);
+        }
+        let mut plan = ScatterPlan::default();
+        plan.build(&grid, &pts.cell, false);
+        let velocity: Vec<D::Vector> = (0..grid.node_count())
+            .map(|i| D::from3([(i % 7) as f64 - 3.0, (i % 5) as f64 * 0.5, (i % 3) as f64]))
+            .collect();
+        let mut forces = Vec::new();
+        let mut gradients = Vec::new();
+        for separable in [true, false] {
+            let mut shapes = ShapeBuffers::with_layout(family, &grid, pts.len(), false, separable);
+            shapes.compute(family.into(), &grid, &pts).unwrap();
+            assert_eq!(shapes.lines().is_some(), separable);
+            let mut nodes = NodalFields::<D>::new(grid.node_count());
+            extrapolate_grid_forces(&pts, &shapes, &plan, &mut nodes);
+            forces.push(nodes.force);
+            gradients.push(
+                (0..pts.len())
+                    .map(|p| velocity_gradient(&shapes, p, &velocity))
+                    .collect::<Vec<_>>(),
+            );
+        }
+        let scale = forces[1]
+            .iter()
+            .flat_map(|f| f.as_ref())
+            .fold(0.0, |m: f64, x| m.max(x.abs()));
+        assert!(scale > 0.0);
+        for (a, b) in forces[0].iter().zip(&forces[1]) {
+            for d in 0..D::N {
+                assert!(
+                    (a[d] - b[d]).abs() <= 1e-13 * scale,
+                    "{family:?}: {a:?} vs {b:?}"
+                );
+            }
+        }
+        for (a, b) in gradients[0].iter().zip(&gradients[1]) {
+            for (ra, rb) in a.iter().zip(b) {
+                for (x, y) in ra.iter().zip(rb) {
+                    assert!((x - y).abs() <= 1e-12, "{family:?}: {a:?} vs {b:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn line_forms_match_the_per_node_forms() {
+        for family in [
+            ShapeFunction::Classic,
+            ShapeFunction::UGimp,
+            ShapeFunction::B2Spline,
+            ShapeFunction::B2Gimp,
+        ] {
+            check::<D2>(family);
+            check::<D3>(family);
+        }
+    }
 }

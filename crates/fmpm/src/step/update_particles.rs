@@ -2,6 +2,7 @@
 //! FMPM(k) or XPIC(k)), with grid and particle damping. See [`crate::update`] for the
 //! formulas; FLIP is Sulsky, Zhou & Schreyer, Comput. Phys. Commun. 87, 236–252 (1995).
 
+use super::strain_update::velocity_gradient;
 use crate::bcs::GridBcs;
 use crate::damping::DampingState;
 use crate::dim::Dim;
@@ -93,14 +94,12 @@ fn track_velocity_gradient<D: Dim>(
         .enumerate()
         .with_min_len(256)
         .for_each(|(p, l)| {
-            *l = [0.0; 9];
-            shapes.visit(p, |n| {
-                for a in 0..D::N {
-                    for b in 0..D::N {
-                        l[3 * a + b] += v[n.node][a] * n.g[b];
-                    }
+            let grad = velocity_gradient(shapes, p, v);
+            for a in 0..3 {
+                for b in 0..3 {
+                    l[3 * a + b] = grad[a][b];
                 }
-            });
+            }
         });
 }
 

@@ -36,32 +36,67 @@ pub(crate) fn full_mass_loop<D: Dim>(
         correction,
         ..
     } = scratch;
-    for _ in 2..=order {
+    correction.fill(D::Vector::default());
+    for order_k in 2..=order {
         // For each particle, w_p = Σ_j S_pj Δv_j, then q_i += M_p S_pi w_p: one pass over the
         // shape buffers, in the scatter plan's fixed order.
-        correction.fill(D::Vector::default());
         let inc: &[D::Vector] = increment;
         let q = Disjoint::new(correction);
-        plan.for_each(|p| {
-            let mut w = D::Vector::default();
-            shapes.visit(p, |n| axpy::<D>(&mut w, n.s, &inc[n.node]));
-            let m_p = particle_mass[p];
-            shapes.visit(p, |n| {
-                // SAFETY: the plan keeps concurrently visited particles node-disjoint.
-                axpy::<D>(unsafe { q.get(n.node) }, m_p * n.s, &w);
-            });
-        });
-        increment
+        match shapes.lines() {
+            // Along a line S_k = s_k s_yz: w = Σ_lines s_yz Σ_k s_k Δv_k, and node k of a line
+            // receives s_k (M_p s_yz w).
+            Some(lines) => plan.for_each(|p| {
+                let mut w = D::Vector::default();
+                lines.visit(p, |line| {
+                    let mut along = D::Vector::default();
+                    for k in 0..line.width {
+                        axpy::<D>(&mut along, line.s[k], &inc[line.first + k]);
+                    }
+                    axpy::<D>(&mut w, line.syz, &along);
+                });
+                let m_p = particle_mass[p];
+                lines.visit(p, |line| {
+                    let mut line_w = w;
+                    for c in 0..D::N {
+                        line_w[c] *= m_p * line.syz;
+                    }
+                    for k in 0..line.width {
+                        // SAFETY: the plan keeps concurrently visited particles node-disjoint.
+                        axpy::<D>(unsafe { q.get(line.first + k) }, line.s[k], &line_w);
+                    }
+                });
+            }),
+            None => plan.for_each(|p| {
+                let mut w = D::Vector::default();
+                shapes.visit(p, |n| axpy::<D>(&mut w, n.s, &inc[n.node]));
+                let m_p = particle_mass[p];
+                shapes.visit(p, |n| {
+                    // SAFETY: the plan keeps concurrently visited particles node-disjoint.
+                    axpy::<D>(unsafe { q.get(n.node) }, m_p * n.s, &w);
+                });
+            }),
+        }
+        // One pass over the nodes: add the previous increment (already BC-zeroed) to the
+        // sum, then Δv ← Δv − q/m, leaving q zeroed for the next order.
+        let add_previous = order_k > 2;
+        total
             .par_iter_mut()
-            .zip(correction.par_iter())
+            .zip(increment.par_iter_mut())
+            .zip(correction.par_iter_mut())
             .enumerate()
             .with_min_len(4096)
-            .for_each(|(i, (dv, q_i))| {
+            .for_each(|(i, ((t, dv), q_i))| {
+                if add_previous {
+                    axpy::<D>(t, 1.0, dv);
+                }
                 if nodes.active[i] && nodes.mass[i] != 0.0 {
                     axpy::<D>(dv, -1.0 / nodes.mass[i], q_i);
                 }
+                *q_i = D::Vector::default();
             });
         bcs.zero_increment(nodes, increment, reaction_dt);
+    }
+    if order > 1 {
         total
             .par_iter_mut()
             .zip(increment.par_iter())

@@ -9,6 +9,7 @@ use crate::particles::ParticleSet;
 use crate::shape::ShapeBuffers;
 use crate::simulation::Clock;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Fills `velocity` with p_i/m_i (zero where m_i = 0).
 pub(crate) fn lumped_velocity<D: Dim>(nodes: &NodalFields<D>, velocity: &mut [D::Vector]) {
@@ -67,75 +68,122 @@ pub(crate) fn velocity_gradient<D: Dim>(
     l
 }
 
-/// Updates every particle's stress with grid velocity `v_i` over `dt_s`.
-pub(crate) fn strain_update<D: Dim>(
-    particles: &mut ParticleSet<D>,
-    shapes: &ShapeBuffers<D>,
-    velocity: &[D::Vector],
-    materials: &[Material],
-    def_grad_terms: usize,
-    dt_s: f64,
-    clock: &Clock,
-    stage: &'static str,
-) -> Result<(), RunError> {
-    let ParticleSet {
-        material,
-        stress,
-        pressure,
-        def_grad,
-        left_cauchy_green,
-        jacobian,
-        work_energy,
-        ..
-    } = particles;
-    (
-        stress.par_iter_mut(),
-        pressure.par_iter_mut(),
-        def_grad.par_iter_mut(),
-        left_cauchy_green.par_iter_mut(),
-        jacobian.par_iter_mut(),
-        work_energy.par_iter_mut(),
-    )
-        .into_par_iter()
-        .enumerate()
-        .with_min_len(256)
-        .try_for_each(|(p, (stress, pressure, f, b, j, w))| {
-            let mut du = velocity_gradient(shapes, p, velocity);
-            for row in du.iter_mut() {
-                for x in row.iter_mut() {
-                    *x *= dt_s;
+/// The fields one strain update may write, of one particle.
+struct PointFields<'a> {
+    stress: &'a mut [f64; 6],
+    pressure: &'a mut f64,
+    def_grad: &'a mut [f64; 9],
+    b: &'a mut [f64; 6],
+    j: &'a mut f64,
+    work: &'a mut f64,
+}
+
+/// What every particle's strain update shares.
+#[derive(Clone, Copy)]
+pub(crate) struct StrainPass<'a, D: Dim> {
+    /// The step's shape functions.
+    pub shapes: &'a ShapeBuffers<D>,
+    /// Grid velocity v_i.
+    pub velocity: &'a [D::Vector],
+    /// The materials, by index.
+    pub materials: &'a [Material],
+    /// Terms of the deformation-gradient series (Type 8).
+    pub def_grad_terms: usize,
+    /// The strain increment's time step.
+    pub dt_s: f64,
+    /// For error messages.
+    pub clock: &'a Clock,
+    /// The stage name for error messages.
+    pub stage: &'static str,
+}
+
+impl<D: Dim> StrainPass<'_, D> {
+    /// Δu = L_p dt_s and the constitutive update of particle `p`; false when the new stress
+    /// or J is not finite.
+    #[inline(always)]
+    fn update_point(&self, p: usize, material: u32, fields: &mut PointFields<'_>) -> bool {
+        let mut du = velocity_gradient(self.shapes, p, self.velocity);
+        for row in du.iter_mut() {
+            for x in row.iter_mut() {
+                *x *= self.dt_s;
+            }
+        }
+        let x = fields;
+        // Each material touches only the fields it keeps (Type 1 has no B, J or P).
+        match &self.materials[material as usize] {
+            Material::IsotropicElastic(m) => m.update_fields(&du, x.stress, x.def_grad, x.work),
+            other => {
+                let mut st = PointState {
+                    stress: *x.stress,
+                    pressure: *x.pressure,
+                    def_grad: *x.def_grad,
+                    b: *x.b,
+                    j: *x.j,
+                    work: *x.work,
+                };
+                other.update(&du, &mut st, self.def_grad_terms);
+                *x.stress = st.stress;
+                *x.pressure = st.pressure;
+                *x.def_grad = st.def_grad;
+                *x.b = st.b;
+                *x.j = st.j;
+                *x.work = st.work;
+            }
+        }
+        x.stress.iter().all(|s| s.is_finite()) && x.j.is_finite()
+    }
+
+    /// The error for the lowest-numbered particle whose update failed, if any.
+    fn outcome(&self, first_bad: AtomicUsize) -> Result<(), RunError> {
+        match first_bad.into_inner() {
+            usize::MAX => Ok(()),
+            p => Err(RunError::NonFinite {
+                particle: p + 1,
+                quantity: "stress",
+                step: self.clock.step,
+                time: self.clock.time,
+                stage: self.stage,
+            }),
+        }
+    }
+
+    /// Updates every particle's stress, in parallel in particle order.
+    pub fn run(&self, particles: &mut ParticleSet<D>) -> Result<(), RunError> {
+        let ParticleSet {
+            material,
+            stress,
+            pressure,
+            def_grad,
+            left_cauchy_green,
+            jacobian,
+            work_energy,
+            ..
+        } = particles;
+        let first_bad = AtomicUsize::new(usize::MAX);
+        (
+            stress.par_iter_mut(),
+            pressure.par_iter_mut(),
+            def_grad.par_iter_mut(),
+            left_cauchy_green.par_iter_mut(),
+            jacobian.par_iter_mut(),
+            work_energy.par_iter_mut(),
+        )
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(p, (stress, pressure, def_grad, b, j, work))| {
+                let mut fields = PointFields {
+                    stress,
+                    pressure,
+                    def_grad,
+                    b,
+                    j,
+                    work,
+                };
+                if !self.update_point(p, material[p], &mut fields) {
+                    first_bad.fetch_min(p, Ordering::Relaxed);
                 }
-            }
-            // Each material touches only the fields it keeps (Type 1 has no B, J or P).
-            match &materials[material[p] as usize] {
-                Material::IsotropicElastic(m) => m.update_fields(&du, stress, f, w),
-                other => {
-                    let mut st = PointState {
-                        stress: *stress,
-                        pressure: *pressure,
-                        def_grad: *f,
-                        b: *b,
-                        j: *j,
-                        work: *w,
-                    };
-                    other.update(&du, &mut st, def_grad_terms);
-                    *stress = st.stress;
-                    *pressure = st.pressure;
-                    *f = st.def_grad;
-                    *b = st.b;
-                    *j = st.j;
-                    *w = st.work;
-                }
-            }
-            if stress.iter().any(|s| !s.is_finite()) || !j.is_finite() {
-                return Err(RunError::NonFinite {
-                    particle: p + 1,
-                    quantity: "stress",
-                    step: clock.step,
-                    time: clock.time,
-                    stage,
-                });
-            }
-            Ok(())
-        })
+            });
+        self.outcome(first_bad)
+    }
 }

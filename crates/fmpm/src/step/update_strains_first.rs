@@ -2,7 +2,7 @@
 //! momenta: v_i = p_i/m_i, or on FMPM(k>1) steps the loop velocity v(k) seeded with it
 //! (`fmpm-algorithm-notes.md` §12.3).
 
-use super::strain_update::{lumped_velocity, strain_update};
+use super::strain_update::{lumped_velocity, StrainPass};
 use crate::bcs::GridBcs;
 use crate::dim::Dim;
 use crate::error::RunError;
@@ -36,16 +36,16 @@ pub fn update_strains_first<D: Dim>(
         StrainUpdate::UslPlus | StrainUpdate::UslMinus => return Ok(()),
     };
     strain_pass_velocity(particles, shapes, plan, nodes, scratch, bcs, update);
-    strain_update(
-        particles,
+    let pass = StrainPass {
         shapes,
-        &scratch.velocity,
+        velocity: &scratch.velocity,
         materials,
-        method.def_grad_terms,
+        def_grad_terms: method.def_grad_terms,
         dt_s,
         clock,
-        "Update Strains First",
-    )
+        stage: "Update Strains First",
+    };
+    pass.run(particles)
 }
 
 /// Fills `scratch.velocity` with the grid velocity a strain pass uses: p/m, refined by the

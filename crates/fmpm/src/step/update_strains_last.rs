@@ -6,7 +6,7 @@
 //! reuse v⁺(k) from the particle update (`fmpm-algorithm-notes.md` §12.3).
 
 use super::extrapolate_mass_and_momentum::reextrapolate_momentum;
-use super::strain_update::{lumped_velocity, strain_update};
+use super::strain_update::{lumped_velocity, StrainPass};
 use super::update_strains_first::strain_pass_velocity;
 use crate::bcs::GridBcs;
 use crate::dim::Dim;
@@ -49,14 +49,14 @@ pub fn update_strains_last<D: Dim>(
     } else if !fmpm_loop {
         lumped_velocity(nodes, &mut scratch.velocity);
     }
-    strain_update(
-        particles,
+    let pass = StrainPass {
         shapes,
-        &scratch.velocity,
+        velocity: &scratch.velocity,
         materials,
-        method.def_grad_terms,
+        def_grad_terms: method.def_grad_terms,
         dt_s,
         clock,
-        "Update Strains Last",
-    )
+        stage: "Update Strains Last",
+    };
+    pass.run(particles)
 }

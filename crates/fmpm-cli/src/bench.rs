@@ -27,29 +27,41 @@ pub fn bench(args: &BenchArgs) -> Result<(), Failure> {
         .num_threads(threads)
         .build()
         .map_err(|e| Failure::Run(anyhow!(e)))?;
-    let mut timings = Vec::new();
-    for method in &args.method {
-        let mut m = model.clone();
-        if method != "input" {
-            m.custom_tasks = every_step(method).map_err(Failure::Input)?;
-        }
-        println!(
-            "\n== {} with {method}, {threads} thread(s), fastest of {} runs",
-            args.input.display(),
-            args.repeat
-        );
-        let mut best: Option<(f64, String)> = None;
-        for _ in 0..args.repeat {
-            let sim = AnySimulation::new(&m).map_err(|e| Failure::Input(anyhow!(e)))?;
+    let models = args
+        .method
+        .iter()
+        .map(|method| {
+            let mut m = model.clone();
+            if method != "input" {
+                m.custom_tasks = every_step(method)?;
+            }
+            Ok(m)
+        })
+        .collect::<anyhow::Result<Vec<_>>>()
+        .map_err(Failure::Input)?;
+    // Rounds run every method once, so that a machine whose speed drifts (shared VMs do, by
+    // tens of percent over minutes) biases no method against another.
+    let mut best: Vec<Option<(f64, String)>> = vec![None; models.len()];
+    for _ in 0..args.repeat {
+        for (m, best) in models.iter().zip(best.iter_mut()) {
+            let sim = AnySimulation::new(m).map_err(|e| Failure::Input(anyhow!(e)))?;
             let run = match sim {
                 AnySimulation::D2(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
                 AnySimulation::D3(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
             }
             .map_err(Failure::Run)?;
             if best.as_ref().is_none_or(|b| run.0 < b.0) {
-                best = Some(run);
+                *best = Some(run);
             }
         }
+    }
+    let mut timings = Vec::new();
+    for (method, best) in args.method.iter().zip(best) {
+        println!(
+            "\n== {} with {method}, {threads} thread(s), fastest of {} runs",
+            args.input.display(),
+            args.repeat
+        );
         let (t, report) = best.expect("at least one run");
         print!("{report}");
         timings.push(Timing {

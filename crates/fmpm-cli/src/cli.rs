@@ -99,7 +99,8 @@ pub struct BenchArgs {
     /// the file says), "flip", "fmpm:K" or "xpic:K"; repeat to compare methods.
     #[arg(short, long, value_name = "METHOD", default_value = "input")]
     pub method: Vec<String>,
-    /// Runs per method; the fastest counts (the first run also warms caches up).
+    /// Runs per method; the fastest counts (the first run also warms caches up). The methods
+    /// run in rounds, one run each per round, so that a drifting machine speed favours none.
     #[arg(short, long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub repeat: u32,
 }

@@ -29,6 +29,7 @@ use crate::grid::RegularGrid;
 use crate::model::ShapeFunction;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
+use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One node of one particle as a stage sees it.
@@ -93,14 +94,14 @@ impl<D: Dim> Lines<'_, D> {
         let width = sep.width;
         let rows = &sep.rows[p * D::N..(p + 1) * D::N];
         let base = sep.base[p] as usize;
-        let nz = if D::N == 3 { width } else { 1 };
-        for iz in 0..nz {
+        let (y_lines, z_lines) = sep.line_ranges::<D>(p);
+        for iz in z_lines {
             let (sz, dsz) = if D::N == 3 {
                 (rows[2 % D::N].s[iz], rows[2 % D::N].ds[iz])
             } else {
                 (1.0, 0.0)
             };
-            for iy in 0..width {
+            for iy in y_lines.clone() {
                 let (sy, dsy) = (rows[1].s[iy], rows[1].ds[iy]);
                 f(NodeLine {
                     first: base + iz * sep.node_stride[2] + iy * sep.node_stride[1],
@@ -297,6 +298,25 @@ fn domain_of<D: Dim>(particles: &ParticleSet<D>, p: usize) -> ParticleDomain<'_,
 }
 
 impl Separable {
+    /// The included lines of particle `p`'s window along y and z (z: `0..1` in 2D).
+    ///
+    /// Lines run over the included y and z nodes only, while each line runs over the whole
+    /// window width in x: a zero-weight node costs a full nodal update, and a particle n per
+    /// cell includes the third node per axis about half the time, so the fixed width on every
+    /// axis would visit 27 nodes in 3D where 19 on average carry weight. The x loop keeps its
+    /// fixed trip count, which the processor predicts.
+    #[inline(always)]
+    fn line_ranges<D: Dim>(&self, p: usize) -> (Range<usize>, Range<usize>) {
+        let range = |m: u8| m.trailing_zeros() as usize..(8 - m.leading_zeros()) as usize;
+        let mask = self.included[p];
+        let z = if D::N == 3 {
+            range(mask[2 % D::N])
+        } else {
+            0..1
+        };
+        (range(mask[1]), z)
+    }
+
     /// Dispatches on the window width once per particle (always the same branch), so that each
     /// width runs fully unrolled loops.
     #[inline(always)]
@@ -315,9 +335,8 @@ impl Separable {
         let rows = &self.rows[p * D::N..(p + 1) * D::N];
         let base = self.base[p] as usize;
         let (x_row, y_row) = (&rows[0], &rows[1]);
-        let nz = if D::N == 3 { width } else { 1 };
-        for iz in 0..nz {
-            let mz = if D::N == 3 { mask[2] >> iz } else { 1 };
+        let (y_lines, z_lines) = self.line_ranges::<D>(p);
+        for iz in z_lines {
             // In 2D s_z = 1 and ds_z = 0, so the products below are exact copies of s_y, ds_y.
             let (sz, dsz) = if D::N == 3 {
                 (rows[2 % D::N].s[iz], rows[2 % D::N].ds[iz])
@@ -325,10 +344,9 @@ impl Separable {
                 (1.0, 0.0)
             };
             let plane = base + iz * self.node_stride[2];
-            for iy in 0..width {
+            for iy in y_lines.clone() {
                 let (sy, dsy) = (y_row.s[iy], y_row.ds[iy]);
                 let (syz, dsy_sz, sy_dsz) = (sy * sz, dsy * sz, sy * dsz);
-                let myz = mz & (mask[1] >> iy);
                 let line = plane + iy * self.node_stride[1];
                 for ix in 0..width {
                     let (sx, dsx) = (x_row.s[ix], x_row.ds[ix]);
@@ -343,7 +361,7 @@ impl Separable {
                         s: sx * syz,
                         g,
                         hoop: 0.0,
-                        included: (myz & (mask[0] >> ix) & 1) != 0,
+                        included: (mask[0] >> ix) & 1 != 0,
                     });
                 }
             }

@@ -6,6 +6,7 @@ use crate::particles::ParticleSet;
 use crate::shape::ShapeBuffers;
 use crate::simulation::Clock;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One method's particle move, given Sv = Σ S v and Sa = Σ S a at the particle.
 pub(crate) trait Kernel: Sync {
@@ -62,13 +63,15 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
 ) -> Result<(), RunError> {
     let dt = clock.dt;
     let material = &particles.material;
+    // The lowest-numbered particle that went non-finite, whatever the thread count.
+    let first_bad = AtomicUsize::new(usize::MAX);
     particles
         .position
         .par_iter_mut()
         .zip(particles.velocity.par_iter_mut())
         .enumerate()
         .with_min_len(256)
-        .try_for_each(|(p, (x, v))| {
+        .for_each(|(p, (x, v))| {
             let mut sv = D::Vector::default();
             let mut sa = D::Vector::default();
             shapes.visit(p, |n| {
@@ -82,14 +85,17 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
                 K::apply(sv[k], sa[k], &mut x[k], &mut v[k], alpha_g, ap, dt);
             }
             if (0..D::N).any(|k| !x[k].is_finite() || !v[k].is_finite()) {
-                return Err(RunError::NonFinite {
-                    particle: p + 1,
-                    quantity: "position or velocity",
-                    step: clock.step,
-                    time: clock.time,
-                    stage: "Update Particles",
-                });
+                first_bad.fetch_min(p, Ordering::Relaxed);
             }
-            Ok(())
-        })
+        });
+    match first_bad.into_inner() {
+        usize::MAX => Ok(()),
+        p => Err(RunError::NonFinite {
+            particle: p + 1,
+            quantity: "position or velocity",
+            step: clock.step,
+            time: clock.time,
+            stage: "Update Particles",
+        }),
+    }
 }

@@ -17,6 +17,7 @@ pub mod tartan;
 use crate::dim::Dim;
 use crate::error::ModelError;
 use crate::model::{AxisCells, CellGrowth, GridSpec};
+use rayon::prelude::*;
 use tartan::{AxisInput, AxisLookup, Growth, GOLDEN_RATIO};
 
 const NAMES: [&str; 3] = ["Horiz (x)", "Vert (y)", "Depth (z)"];
@@ -404,13 +405,17 @@ impl<D: Dim> NodalFields<D> {
         }
     }
 
-    /// Zeroes every field (the "Initialize" task).
+    /// Zeroes every field (the "Initialize" task), on all threads.
     pub fn clear(&mut self) {
-        self.mass.fill(0.0);
-        self.momentum.fill(D::Vector::default());
-        self.momentum_copy.fill(D::Vector::default());
-        self.force.fill(D::Vector::default());
-        self.active.fill(false);
+        fn zero<T: Copy + Default + Send>(v: &mut [T]) {
+            v.par_chunks_mut(1 << 14)
+                .for_each(|chunk| chunk.fill(T::default()));
+        }
+        zero(&mut self.mass);
+        zero(&mut self.momentum);
+        zero(&mut self.momentum_copy);
+        zero(&mut self.force);
+        zero(&mut self.active);
     }
 
     /// Lumped velocity p_i/m_i (zero where the mass is zero).

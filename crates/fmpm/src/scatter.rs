@@ -26,8 +26,10 @@ pub struct ScatterPlan {
     tiles: Vec<Vec<(u32, u32)>>,
     /// Scratch: tile key of each particle.
     key: Vec<u32>,
-    /// Scratch: particles per key.
+    /// Start of each key's range in `order` (one more entry than keys).
     count: Vec<u32>,
+    /// Scratch: per chunk of particles, the particles per key, then the next free slot.
+    chunk_count: Vec<u32>,
     /// Tiles per axis.
     tiles_per_axis: [usize; 3],
 }
@@ -72,21 +74,7 @@ impl ScatterPlan {
                 }
                 *k = (colour * per_colour + within) as u32;
             });
-        // Counting sort by key (stable: particle order within a tile).
-        self.count.clear();
-        self.count.resize(keys + 1, 0);
-        for &k in &self.key {
-            self.count[k as usize + 1] += 1;
-        }
-        for k in 0..keys {
-            self.count[k + 1] += self.count[k];
-        }
-        self.order.resize(cells.len(), 0);
-        let mut next = self.count.clone();
-        for (p, &k) in self.key.iter().enumerate() {
-            self.order[next[k as usize] as usize] = p as u32;
-            next[k as usize] += 1;
-        }
+        self.counting_sort(keys);
         self.tiles.resize(colours, Vec::new());
         for (colour, tiles) in self.tiles.iter_mut().enumerate() {
             tiles.clear();
@@ -98,6 +86,56 @@ impl ScatterPlan {
                 }
             }
         }
+    }
+
+    /// Sorts the particles by key into `order`, stably (particle order within a key), and
+    /// fills `count` with each key's start. The particles are cut into one chunk per thread;
+    /// each chunk counts its keys and later places its particles in parallel, the chunks'
+    /// slots within a key following chunk order, so `order` is the same for every chunk count
+    /// and the only serial work is the prefix sum over keys × chunks.
+    fn counting_sort(&mut self, keys: usize) {
+        let n = self.key.len();
+        let chunks = rayon::current_num_threads().clamp(1, n.max(1));
+        let chunk_len = n.div_ceil(chunks).max(1);
+        self.chunk_count.clear();
+        self.chunk_count.resize(chunks * keys, 0);
+        self.key
+            .par_chunks(chunk_len)
+            .zip(self.chunk_count.par_chunks_mut(keys))
+            .for_each(|(ks, count)| {
+                for &k in ks {
+                    count[k as usize] += 1;
+                }
+            });
+        // Turn the counts into each chunk's first slot per key.
+        self.count.clear();
+        self.count.resize(keys + 1, 0);
+        let mut slot = 0u32;
+        for k in 0..keys {
+            self.count[k] = slot;
+            for c in 0..chunks {
+                let here = &mut self.chunk_count[c * keys + k];
+                let m = *here;
+                *here = slot;
+                slot += m;
+            }
+        }
+        self.count[keys] = slot;
+        self.order.resize(n, 0);
+        let order = Disjoint::new(&mut self.order);
+        self.key
+            .par_chunks(chunk_len)
+            .zip(self.chunk_count.par_chunks_mut(keys))
+            .enumerate()
+            .for_each(|(c, (ks, next))| {
+                for (j, &k) in ks.iter().enumerate() {
+                    let s = &mut next[k as usize];
+                    // SAFETY: the slots of each (key, chunk) pair are disjoint ranges of
+                    // `order`, each written by its chunk only, and lie below n.
+                    unsafe { *order.get(*s as usize) = (c * chunk_len + j) as u32 };
+                    *s += 1;
+                }
+            });
     }
 
     /// Calls `visit(p)` for every particle: colours in turn, the tiles of a colour in
@@ -212,6 +250,41 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_order_is_a_stable_sort_by_tile_for_every_thread_count() {
+        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec::regular(
+            vec![
+                AxisSpec::with_cell_size(0.0, 41.0, 1.0),
+                AxisSpec::with_cell_size(0.0, 23.0, 1.0),
+            ],
+            1.0,
+        ))
+        .unwrap();
+        let cells: Vec<u32> = (0..5000)
+            .map(|k| {
+                let (i, j) = (1 + (k * 7919) % 41, 1 + (k * 104_729) % 23);
+                grid.cell_number(&[i, j]) as u32
+            })
+            .collect();
+        let mut plans = Vec::new();
+        for threads in [1, 2, 3, 5] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut plan = ScatterPlan::default();
+            pool.install(|| plan.build(&grid, &cells, false));
+            plans.push(plan);
+        }
+        // Stable: the serial definition, particle order within a key.
+        let mut expected: Vec<u32> = (0..cells.len() as u32).collect();
+        expected.sort_by_key(|&p| plans[0].key[p as usize]);
+        for plan in &plans {
+            assert_eq!(plan.order, expected);
+            assert_eq!(plan.tiles, plans[0].tiles);
         }
     }
 }

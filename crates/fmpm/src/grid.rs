@@ -393,6 +393,22 @@ pub struct NodalFields<D: Dim> {
     pub active: Vec<bool>,
 }
 
+/// Nodes per parallel chunk of the element-wise nodal passes.
+const NODE_CHUNK: usize = 1 << 14;
+
+/// `v[i] = value` for every i, on all threads.
+pub(crate) fn par_fill<T: Copy + Send + Sync>(v: &mut [T], value: T) {
+    v.par_chunks_mut(NODE_CHUNK)
+        .for_each(|chunk| chunk.fill(value));
+}
+
+/// `dst = src`, on all threads.
+pub(crate) fn par_copy<T: Copy + Send + Sync>(dst: &mut [T], src: &[T]) {
+    dst.par_chunks_mut(NODE_CHUNK)
+        .zip(src.par_chunks(NODE_CHUNK))
+        .for_each(|(d, s)| d.copy_from_slice(s));
+}
+
 impl<D: Dim> NodalFields<D> {
     /// Zeroed fields for `n` nodes.
     pub fn new(n: usize) -> Self {
@@ -405,17 +421,13 @@ impl<D: Dim> NodalFields<D> {
         }
     }
 
-    /// Zeroes every field (the "Initialize" task), on all threads.
+    /// Zeroes every field (the "Initialize" task).
     pub fn clear(&mut self) {
-        fn zero<T: Copy + Default + Send>(v: &mut [T]) {
-            v.par_chunks_mut(1 << 14)
-                .for_each(|chunk| chunk.fill(T::default()));
-        }
-        zero(&mut self.mass);
-        zero(&mut self.momentum);
-        zero(&mut self.momentum_copy);
-        zero(&mut self.force);
-        zero(&mut self.active);
+        par_fill(&mut self.mass, 0.0);
+        par_fill(&mut self.momentum, D::Vector::default());
+        par_fill(&mut self.momentum_copy, D::Vector::default());
+        par_fill(&mut self.force, D::Vector::default());
+        par_fill(&mut self.active, false);
     }
 
     /// Lumped velocity p_i/m_i (zero where the mass is zero).

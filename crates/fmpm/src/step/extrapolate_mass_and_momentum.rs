@@ -10,7 +10,7 @@
 //! the start-of-step position the S belong to.
 
 use crate::dim::{axpy, Dim};
-use crate::grid::{NodalFields, RegularGrid};
+use crate::grid::{par_copy, par_fill, NodalFields, RegularGrid};
 use crate::particles::ParticleSet;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::ShapeBuffers;
@@ -25,7 +25,7 @@ pub fn extrapolate_mass_and_momentum<D: Dim>(
     nodes: &mut NodalFields<D>,
 ) {
     scatter_momentum(particles, shapes, grid, plan, nodes, true);
-    nodes.momentum_copy.copy_from_slice(&nodes.momentum);
+    par_copy(&mut nodes.momentum_copy, &nodes.momentum);
 }
 
 /// Re-extrapolates momentum only, with the step's shape functions, keeping the masses
@@ -37,7 +37,7 @@ pub(crate) fn reextrapolate_momentum<D: Dim>(
     plan: &ScatterPlan,
     nodes: &mut NodalFields<D>,
 ) {
-    nodes.momentum.fill(D::Vector::default());
+    par_fill(&mut nodes.momentum, D::Vector::default());
     scatter_momentum(particles, shapes, grid, plan, nodes, false);
 }
 

@@ -9,8 +9,9 @@
 
 use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
-use crate::grid::NodalFields;
+use crate::grid::{par_copy, NodalFields};
 use crate::simulation::Clock;
+use rayon::prelude::*;
 
 /// The outcome of the restart test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,14 +33,16 @@ pub fn post_force_extrapolation<D: Dim>(
     max_travel: Option<f64>,
     clock: &Clock,
 ) -> NodalTravel {
-    nodes.momentum.copy_from_slice(&nodes.momentum_copy);
+    par_copy(&mut nodes.momentum, &nodes.momentum_copy);
     if gravity.as_ref().iter().any(|g| *g != 0.0) {
-        for i in 0..nodes.mass.len() {
-            if nodes.active[i] {
-                let m = nodes.mass[i];
-                axpy::<D>(&mut nodes.force[i], m, gravity);
-            }
-        }
+        let (mass, active) = (&nodes.mass, &nodes.active);
+        nodes
+            .force
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .filter(|&(i, _)| active[i])
+            .for_each(|(i, f)| axpy::<D>(f, mass[i], gravity));
     }
     bcs.impose_on_forces(nodes, clock.dt);
     match max_travel {

@@ -8,6 +8,7 @@ use crate::dim::{axpy, Dim};
 use crate::grid::NodalFields;
 use crate::model::ParticleUpdate;
 use crate::simulation::Clock;
+use rayon::prelude::*;
 
 /// Advances nodal momenta.
 #[doc(alias = "UpdateMomentaTask")]
@@ -18,9 +19,12 @@ pub fn update_momenta<D: Dim>(
     clock: &Clock,
 ) {
     let dt = clock.dt;
-    for (p, f) in nodes.momentum.iter_mut().zip(&nodes.force) {
-        axpy::<D>(p, dt, f);
-    }
+    nodes
+        .momentum
+        .par_iter_mut()
+        .zip(nodes.force.par_iter())
+        .with_min_len(4096)
+        .for_each(|(p, f)| axpy::<D>(p, dt, f));
     if update.order() <= 1 {
         bcs.impose_after_update(nodes, dt);
     }

@@ -37,19 +37,20 @@ pub fn update_particles<D: Dim>(
         // v⁺ − aΔt. Both start the running total from v⁺.
         let dt = clock.dt;
         let xpic = matches!(update, ParticleUpdate::Xpic { .. });
-        for ((inc, v), a) in scratch
+        scratch
             .increment
-            .iter_mut()
-            .zip(&scratch.velocity)
-            .zip(&scratch.acceleration)
-        {
-            *inc = *v;
-            if xpic {
-                for k in 0..D::N {
-                    inc[k] -= a[k] * dt;
+            .par_iter_mut()
+            .zip(scratch.velocity.par_iter())
+            .zip(scratch.acceleration.par_iter())
+            .with_min_len(4096)
+            .for_each(|((inc, v), a)| {
+                *inc = *v;
+                if xpic {
+                    for k in 0..D::N {
+                        inc[k] -= a[k] * dt;
+                    }
                 }
-            }
-        }
+            });
         full_mass_loop(
             order,
             shapes,

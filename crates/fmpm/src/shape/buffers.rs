@@ -85,35 +85,72 @@ pub struct Lines<'a, D: Dim> {
     _dim: std::marker::PhantomData<D>,
 }
 
-impl<D: Dim> Lines<'_, D> {
-    /// Calls `f` for every x line of particle `p`'s window, in the node order of
-    /// [`ShapeBuffers::visit`].
+impl<'a, D: Dim> Lines<'a, D> {
+    /// The x lines of particle `p`'s window, in the node order of [`ShapeBuffers::visit`].
+    ///
+    /// An iterator rather than a callback: the caller's loop body then sits in the caller,
+    /// where the compiler always keeps it, while a callback's inlining depends on heuristics
+    /// that unrelated edits changed (one moved the 3D strain pass by 40%).
     #[inline(always)]
-    pub fn visit(&self, p: usize, mut f: impl FnMut(NodeLine<'_>)) {
+    pub fn of(&self, p: usize) -> LinesOf<'a, D> {
         let sep = self.separable;
-        let width = sep.width;
-        let rows = &sep.rows[p * D::N..(p + 1) * D::N];
-        let base = sep.base[p] as usize;
-        let (y_lines, z_lines) = sep.line_ranges::<D>(p);
-        for iz in z_lines {
-            let (sz, dsz) = if D::N == 3 {
-                (rows[2 % D::N].s[iz], rows[2 % D::N].ds[iz])
-            } else {
-                (1.0, 0.0)
-            };
-            for iy in y_lines.clone() {
-                let (sy, dsy) = (rows[1].s[iy], rows[1].ds[iy]);
-                f(NodeLine {
-                    first: base + iz * sep.node_stride[2] + iy * sep.node_stride[1],
-                    width,
-                    s: &rows[0].s,
-                    ds: &rows[0].ds,
-                    syz: sy * sz,
-                    dsy_sz: dsy * sz,
-                    sy_dsz: sy * dsz,
-                });
-            }
+        let (y, z) = sep.line_ranges::<D>(p);
+        LinesOf {
+            separable: sep,
+            rows: &sep.rows[p * D::N..(p + 1) * D::N],
+            base: sep.base[p] as usize,
+            iy: y.start,
+            iz: if y.is_empty() { z.end } else { z.start },
+            y,
+            z_end: z.end,
+            _dim: std::marker::PhantomData,
         }
+    }
+}
+
+/// The x lines of one particle's separable window ([`Lines::of`]).
+#[derive(Debug, Clone)]
+pub struct LinesOf<'a, D: Dim> {
+    separable: &'a Separable,
+    rows: &'a [AxisRow],
+    base: usize,
+    y: Range<usize>,
+    iy: usize,
+    iz: usize,
+    z_end: usize,
+    _dim: std::marker::PhantomData<D>,
+}
+
+impl<'a, D: Dim> Iterator for LinesOf<'a, D> {
+    type Item = NodeLine<'a>;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<NodeLine<'a>> {
+        if self.iz >= self.z_end {
+            return None;
+        }
+        let (iy, iz, rows, sep) = (self.iy, self.iz, self.rows, self.separable);
+        // In 2D s_z = 1 and ds_z = 0 (the one z "line" is iz = 0).
+        let (sz, dsz) = if D::N == 3 {
+            (rows[2 % D::N].s[iz], rows[2 % D::N].ds[iz])
+        } else {
+            (1.0, 0.0)
+        };
+        let (sy, dsy) = (rows[1].s[iy], rows[1].ds[iy]);
+        self.iy += 1;
+        if self.iy == self.y.end {
+            self.iy = self.y.start;
+            self.iz += 1;
+        }
+        Some(NodeLine {
+            first: self.base + iz * sep.node_stride[2] + iy * sep.node_stride[1],
+            width: sep.width,
+            s: &rows[0].s,
+            ds: &rows[0].ds,
+            syz: sy * sz,
+            dsy_sz: dsy * sz,
+            sy_dsz: sy * dsz,
+        })
     }
 }
 

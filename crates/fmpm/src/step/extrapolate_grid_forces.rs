@@ -37,7 +37,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
         // Q = σm[:,1] ds_y s_z + σm[:,2] s_y ds_z + F s_yz.
         Some(lines) => plan.for_each(|p| {
             let (sigma, fp) = loads(p);
-            lines.visit(p, |line| {
+            for line in lines.of(p) {
                 let (mut pk, mut qk) = (D::Vector::default(), D::Vector::default());
                 for a in 0..D::N {
                     pk[a] = sigma[a][0] * line.syz;
@@ -54,7 +54,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
                         f[a] += pk[a] * line.ds[k] + qk[a] * line.s[k];
                     }
                 }
-            });
+            }
         }),
         None => {
             let axisymmetric = shapes.is_axisymmetric();

@@ -35,21 +35,23 @@ pub(crate) fn velocity_gradient<D: Dim>(
 ) -> [[f64; 3]; 3] {
     let mut l = [[0.0; 3]; 3];
     match shapes.lines().filter(|_| D::N == 3) {
-        Some(lines) => lines.visit(p, |line| {
-            let (mut a, mut b) = (D::Vector::default(), D::Vector::default());
-            for k in 0..line.width {
-                let v = &velocity[line.first + k];
+        Some(lines) => {
+            for line in lines.of(p) {
+                let (mut a, mut b) = (D::Vector::default(), D::Vector::default());
+                for k in 0..line.width {
+                    let v = &velocity[line.first + k];
+                    for c in 0..D::N {
+                        a[c] += v[c] * line.s[k];
+                        b[c] += v[c] * line.ds[k];
+                    }
+                }
                 for c in 0..D::N {
-                    a[c] += v[c] * line.s[k];
-                    b[c] += v[c] * line.ds[k];
+                    l[c][0] += b[c] * line.syz;
+                    l[c][1] += a[c] * line.dsy_sz;
+                    l[c][2 % D::N] += a[c] * line.sy_dsz;
                 }
             }
-            for c in 0..D::N {
-                l[c][0] += b[c] * line.syz;
-                l[c][1] += a[c] * line.dsy_sz;
-                l[c][2 % D::N] += a[c] * line.sy_dsz;
-            }
-        }),
+        }
         None => {
             let axisymmetric = shapes.is_axisymmetric();
             shapes.visit(p, |n| {

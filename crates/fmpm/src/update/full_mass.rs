@@ -47,15 +47,15 @@ pub(crate) fn full_mass_loop<D: Dim>(
             // receives s_k (M_p s_yz w).
             Some(lines) => plan.for_each(|p| {
                 let mut w = D::Vector::default();
-                lines.visit(p, |line| {
+                for line in lines.of(p) {
                     let mut along = D::Vector::default();
                     for k in 0..line.width {
                         axpy::<D>(&mut along, line.s[k], &inc[line.first + k]);
                     }
                     axpy::<D>(&mut w, line.syz, &along);
-                });
+                }
                 let m_p = particle_mass[p];
-                lines.visit(p, |line| {
+                for line in lines.of(p) {
                     let mut line_w = w;
                     for c in 0..D::N {
                         line_w[c] *= m_p * line.syz;
@@ -64,7 +64,7 @@ pub(crate) fn full_mass_loop<D: Dim>(
                         // SAFETY: the plan keeps concurrently visited particles node-disjoint.
                         axpy::<D>(unsafe { q.get(line.first + k) }, line.s[k], &line_w);
                     }
-                });
+                }
             }),
             None => plan.for_each(|p| {
                 let mut w = D::Vector::default();

@@ -315,7 +315,7 @@ impl<D: Dim> ShapeBuffers<D> {
             }
         };
         assert!(
-            particles.len() == 0 || highest < grid.node_count(),
+            particles.is_empty() || highest < grid.node_count(),
             "shape functions reach node {highest}, outside the grid ({} nodes)",
             grid.node_count()
         );
@@ -532,7 +532,7 @@ impl<D: Dim> Listed<D> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     //! The separable layout gives the same nodes, S and G as the listed one.
 
     use super::*;
@@ -540,25 +540,26 @@ mod tests {
     use crate::model::{AxisSpec, GridSpec};
     use crate::particles::NewParticle;
 
-    fn check<D: Dim>(family: ShapeFunction) {
+    /// A grid with unequal cell sizes per axis (1, 1.25, 1.5) and `count` particles scattered
+    /// over its interior with 1 to 3 points per cell side, for tests that compare layouts.
+    pub(crate) fn scattered_particles<D: Dim>(count: usize) -> (RegularGrid<D>, ParticleSet<D>) {
         let axes = (0..D::N)
             .map(|a| AxisSpec::with_cell_size(0.0, 8.0, 1.0 + 0.25 * a as f64))
             .collect();
         let grid = RegularGrid::<D>::new(&GridSpec::regular(axes, 1.0)).unwrap();
         let mut pts = ParticleSet::<D>::default();
-        for k in 0..40 {
-            let mut x = D::Vector::default();
-            let mut half = D::Vector::default();
+        for k in 0..count {
+            let (mut x, mut half) = (D::Vector::default(), D::Vector::default());
             for a in 0..D::N {
                 let f = ((k * (7 + 3 * a) + a) % 41) as f64 / 41.0;
-                x[a] = grid.user_min[a] + (2.0 + 3.0 * f) * grid.h[a];
+                x[a] = grid.user_min[a] + (1.5 + 3.0 * f) * grid.h[a];
                 half[a] = 0.5 * grid.h[a] / (1 + k % 3) as f64;
             }
             let cell = grid.cell_number(&grid.cell_of(&x).unwrap()) as u32;
             pts.push(NewParticle {
                 position: x,
                 velocity: D::Vector::default(),
-                mass: 1.0,
+                mass: 1.0 + 0.1 * k as f64,
                 half_size: half,
                 thickness: 1.0,
                 material: 0,
@@ -567,6 +568,11 @@ mod tests {
                 temperature: 0.0,
             });
         }
+        (grid, pts)
+    }
+
+    fn check<D: Dim>(family: ShapeFunction) {
+        let (grid, pts) = scattered_particles::<D>(40);
         let n = pts.len();
         let mut separable = ShapeBuffers::new(family, &grid, n, false);
         assert!(separable.separable.is_some());

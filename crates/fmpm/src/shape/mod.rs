@@ -31,7 +31,9 @@ use crate::dim::Dim;
 use crate::grid::RegularGrid;
 use crate::model::ShapeFunction;
 
-pub use buffers::{AxisRow, NodeShape, ShapeBuffers};
+#[cfg(test)]
+pub(crate) use buffers::tests::scattered_particles;
+pub use buffers::{AxisRow, Lines, LinesOf, NodeLine, NodeShape, ShapeBuffers};
 pub use cpdi::DomainNodeOutside;
 
 /// Natural coordinates of the four candidate nodes along one axis, relative to the cell, and

@@ -88,38 +88,15 @@ mod tests {
 
     use super::*;
     use crate::dim::{D2, D3};
-    use crate::grid::RegularGrid;
-    use crate::model::{AxisSpec, GridSpec, ShapeFunction};
-    use crate::particles::NewParticle;
+    use crate::model::ShapeFunction;
+    use crate::shape::scattered_particles;
     use crate::step::strain_update::velocity_gradient;
 
     fn check<D: Dim>(family: ShapeFunction) {
-        let axes = (0..D::N)
-            .map(|a| AxisSpec::with_cell_size(0.0, 6.0, 1.0 + 0.25 * a as f64))
-            .collect();
-        let grid = RegularGrid::<D>::new(&GridSpec::regular(axes, 1.0)).unwrap();
-        let mut pts = ParticleSet::<D>::default();
-        for k in 0..60 {
-            let (mut x, mut half) = (D::Vector::default(), D::Vector::default());
-            for a in 0..D::N {
-                let f = ((k * (5 + 2 * a) + 3 * a) % 37) as f64 / 37.0;
-                x[a] = grid.user_min[a] + (1.5 + 2.0 * f) * grid.h[a];
-                half[a] = 0.25 * grid.h[a];
-            }
-            let cell = grid.cell_number(&grid.cell_of(&x).unwrap()) as u32;
-            pts.push(NewParticle {
-                position: x,
-                velocity: D::Vector::default(),
-                mass: 1.0 + 0.1 * k as f64,
-                half_size: half,
-                thickness: 1.0,
-                material: 0,
-                angle: 0.0,
-                cell,
-                temperature: 0.0,
-            });
-            let last = pts.len() - 1;
-            pts.stress[last] = [1.0, -2.0, 0.5, 0.3 * k as f64, -0.7, 1.1].map(|s| s * 1e3);
+        let (grid, mut pts) = scattered_particles::<D>(60);
+        for last in 0..pts.len() {
+            let k = last as f64;
+            pts.stress[last] = [1.0, -2.0, 0.5, 0.3 * k, -0.7, 1.1].map(|s| s * 1e3);
             pts.external_force[last] = D::from3([0.3, -0.2, 0.1]);
         }
         let mut plan = ScatterPlan::default();

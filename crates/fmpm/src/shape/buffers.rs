@@ -3,22 +3,21 @@
 //! Two layouts hold the same S_ip and G_ip:
 //!
 //! - **Separable** (Classic, uGIMP, B2SPLINE, B2GIMP on a regular grid, planar or 3D): each
-//!   particle keeps its lowest node, the node count per axis and the 1D weights s_a and
-//!   derivatives ds_a/dx_a per axis. The products S = Π s_a and G_a = (ds_a/dx_a) Π_{b≠a} s_b
-//!   are formed while a stage visits the nodes. This moves 136 bytes per particle in 2D and 200
-//!   in 3D through every pass instead of the 252 and 972 of the full lists, which is what the
-//!   step's speed is bound by (`docs/performance.md`).
+//!   particle keeps the first node of a window of the family's width per axis, which window
+//!   nodes it includes, and per axis the 1D weights s_a and derivatives ds_a/dx_a over the
+//!   window. The products S = Π s_a and G_a = (ds_a/dx_a) Π_{b≠a} s_b are formed while a stage
+//!   visits the nodes. Every pass then reads 136 bytes per particle in 2D and 200 in 3D instead
+//!   of the 252 and 972 of full node lists (`docs/performance.md`).
 //! - **Listed** (CPDI families, tartan grids, axisymmetric analyses): each particle keeps its
 //!   node numbers with S, G and, in axisymmetric analyses, the hoop factor (N/r)_ip, because
 //!   these are no tensor product of per-axis weights.
 //!
 //! Stages read either layout through [`ShapeBuffers::visit`], which gives the nodes of a
-//! particle in the same order (x fastest) for both. The two stages whose cost is dominated by
-//! gradients (the force scatter and the strain gather) also read the separable layout line by
-//! line ([`ShapeBuffers::lines`]): along one x line of a window G factors as
-//! (ds_x·s_yz, s_x·ds_y s_z, s_x·s_y ds_z), so a stage forms its per-particle tensor with the
-//! line factors once and spends two multiply-adds per component and node instead of D + 1
-//! (35% off the 3D force scatter).
+//! particle in the same order (x fastest) for both. The force scatter and the strain gather in
+//! 3D and the FMPM loop also read the separable layout line by line ([`ShapeBuffers::lines`]):
+//! along one x line of a window S = s_x·s_yz and G = (ds_x·s_yz, s_x·ds_y s_z, s_x·s_y ds_z),
+//! so a stage forms its per-particle factors once per line and spends two multiply-adds per
+//! component and node instead of D + 1 (35% off the 3D force scatter).
 
 use super::{
     axisymmetric, cpdi, natural_coordinates, particle_shape, DomainLeftGrid, DomainNodeOutside,
@@ -49,7 +48,7 @@ pub struct NodeShape<D: Dim> {
 }
 
 /// The 1D weights of one particle along one axis (separable layout): s and ds/dx of the
-/// included nodes, in node order, unused entries zero.
+/// window's nodes in node order, zero where a node is excluded or beyond the width.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct AxisRow {
     /// s_a of each included node.
@@ -59,7 +58,7 @@ pub struct AxisRow {
 }
 
 /// One x line of a particle's separable window: node `first + k` (k < `width`) has
-/// S = s[k]·syz and G = (ds[k]·syz, s[k]·dsy_sz, s[k]·sy_dsz) (the last only in 3D).
+/// S = `s[k]·syz` and G = (`ds[k]·syz`, `s[k]·dsy_sz`, `s[k]·sy_dsz`) (the last only in 3D).
 #[derive(Debug, Clone, Copy)]
 pub struct NodeLine<'a> {
     /// First node of the line.

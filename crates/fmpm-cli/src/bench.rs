@@ -18,11 +18,15 @@ struct Timing {
 
 /// Runs the benchmark.
 pub fn bench(args: &BenchArgs) -> Result<(), Failure> {
-    let (model, _) = crate::load(&args.input)?;
-    let threads = args.threads.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        |n| n as usize,
-    );
+    let (model, sim) = crate::load(&args.input)?;
+    let particles = match &sim {
+        AnySimulation::D2(s) => s.particles.len(),
+        AnySimulation::D3(s) => s.particles.len(),
+    };
+    drop(sim);
+    let threads = args
+        .threads
+        .map_or_else(|| crate::default_threads(particles), |n| n as usize);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -92,7 +92,7 @@ pub struct BenchArgs {
     /// Steps to time [default: the whole run].
     #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
-    /// Number of worker threads [default: all cores].
+    /// Number of worker threads [default: all cores, at most one per 16,384 particles].
     #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     pub threads: Option<u32>,
     /// Particle-update method on every step, replacing the input's custom tasks: "input" (as
@@ -114,7 +114,7 @@ pub struct RunArgs {
     /// DIR/<ArchiveRoot>.global).
     #[arg(short, long, value_name = "DIR")]
     pub output: Option<PathBuf>,
-    /// Number of worker threads [default: all cores].
+    /// Number of worker threads [default: all cores, at most one per 16,384 particles].
     #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     pub threads: Option<u32>,
     /// Print no banner, progress or report (warnings and errors still go to stderr).

@@ -17,6 +17,9 @@ use std::marker::PhantomData;
 /// supports of up to four nodes per axis (Classic, uGIMP, B2SPLINE, B2GIMP).
 pub const TILE: usize = 4;
 
+/// Particle counts below which [`ScatterPlan::for_each`] runs on one thread.
+pub const SERIAL_BELOW: usize = 16_384;
+
 /// Particles grouped by colour and tile, rebuilt every step after the cells change.
 #[derive(Debug, Clone, Default)]
 pub struct ScatterPlan {
@@ -141,13 +144,22 @@ impl ScatterPlan {
     /// Calls `visit(p)` for every particle: colours in turn, the tiles of a colour in
     /// parallel, particles of a tile in order. `visit` may write to the nodes of particle p
     /// through a [`Disjoint`] view.
+    ///
+    /// Below [`SERIAL_BELOW`] particles the tiles run on the calling thread, in the same
+    /// order (a node's sums are the same either way): there, the four colour barriers per
+    /// scatter cost more than the parallel work saves.
     pub fn for_each(&self, visit: impl Fn(usize) + Sync) {
+        let tile = |&(start, end): &(u32, u32)| {
+            for &p in &self.order[start as usize..end as usize] {
+                visit(p as usize);
+            }
+        };
         for tiles in &self.tiles {
-            tiles.par_iter().for_each(|&(start, end)| {
-                for &p in &self.order[start as usize..end as usize] {
-                    visit(p as usize);
-                }
-            });
+            if self.order.len() < SERIAL_BELOW {
+                tiles.iter().for_each(tile);
+            } else {
+                tiles.par_iter().with_min_len(4).for_each(tile);
+            }
         }
     }
 }

@@ -7,7 +7,10 @@ use fmpm::model::*;
 use fmpm::{Dim, Simulation, D2, D3};
 
 fn impact_model(dims: usize, update: ParticleUpdate) -> Model {
-    let axis = |lo: f64, hi: f64| AxisSpec::with_cell_size(lo, hi, 1.0);
+    // Cells small enough for more particles than the scatter runs serially for, so that the
+    // parallel colour passes are what is compared.
+    let h = if dims == 2 { 0.3 } else { 0.5 };
+    let axis = |lo: f64, hi: f64| AxisSpec::with_cell_size(lo, hi, h);
     let (analysis, axes) = if dims == 2 {
         (
             Analysis::PlaneStrain,
@@ -80,6 +83,11 @@ fn state_bits<D: Dim>(model: &Model, threads: usize, steps: usize) -> Vec<u64> {
         .unwrap();
     pool.install(|| {
         let mut sim = Simulation::<D>::new(model).unwrap();
+        assert!(
+            sim.particles.len() >= fmpm::scatter::SERIAL_BELOW,
+            "{} particles: the scatters would run serially",
+            sim.particles.len()
+        );
         for _ in 0..steps {
             fmpm::step::step(&mut sim).unwrap();
             sim.clock.time += sim.clock.dt;

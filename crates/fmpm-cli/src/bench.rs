@@ -19,14 +19,11 @@ struct Timing {
 /// Runs the benchmark.
 pub fn bench(args: &BenchArgs) -> Result<(), Failure> {
     let (model, sim) = crate::load(&args.input)?;
-    let particles = match &sim {
-        AnySimulation::D2(s) => s.particles.len(),
-        AnySimulation::D3(s) => s.particles.len(),
-    };
+    let threads = args.threads.map_or_else(
+        || crate::default_threads(sim.particle_count()),
+        |n| n as usize,
+    );
     drop(sim);
-    let threads = args
-        .threads
-        .map_or_else(|| crate::default_threads(particles), |n| n as usize);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -147,16 +147,14 @@ fn check(args: &CheckArgs) -> Result<(), Failure> {
 }
 
 /// `fmpm run`.
-/// Particles per worker thread below which another thread costs more (waking it for each of a
-/// step's parallel passes) than it saves: the 1,432-particle TwoDisks runs at 6.1 M/s on one
-/// thread and 5.1-5.5 M/s on two, the 141,376-particle version 1.9x faster on two.
-const PARTICLES_PER_THREAD: usize = 16_384;
-
 /// The thread count when the user gives none: all cores, but no more than one per
-/// [`PARTICLES_PER_THREAD`] particles. Results do not depend on it.
+/// [`fmpm::scatter::SERIAL_BELOW`] particles, the size below which the engine's scatters stay
+/// on one thread because another costs more than it saves (the 1,432-particle TwoDisks runs at
+/// 6.1 M/s on one thread and 5.1-5.5 M/s on two; the 141,376-particle version 1.9x faster on
+/// two). Results do not depend on it.
 fn default_threads(particles: usize) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    cores.min(particles / PARTICLES_PER_THREAD).max(1)
+    cores.min(particles / fmpm::scatter::SERIAL_BELOW).max(1)
 }
 
 fn run(args: &RunArgs) -> Result<(), Failure> {
@@ -168,13 +166,9 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
             _ => PathBuf::from("."),
         },
     };
-    let particles = match &sim {
-        AnySimulation::D2(s) => s.particles.len(),
-        AnySimulation::D3(s) => s.particles.len(),
-    };
     let threads = args
         .threads
-        .map_or_else(|| default_threads(particles), |n| n as usize);
+        .map_or_else(|| default_threads(sim.particle_count()), |n| n as usize);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

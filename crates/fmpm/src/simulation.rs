@@ -234,6 +234,14 @@ impl AnySimulation {
             Ok(AnySimulation::D2(Simulation::new(model)?))
         }
     }
+
+    /// Number of particles.
+    pub fn particle_count(&self) -> usize {
+        match self {
+            AnySimulation::D2(s) => s.particles.len(),
+            AnySimulation::D3(s) => s.particles.len(),
+        }
+    }
 }
 
 /// Receives archives while a simulation runs (the engine writes no files itself).

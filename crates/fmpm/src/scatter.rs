@@ -1,6 +1,10 @@
 //! Deterministic parallel scatter from particles to nodes.
 //!
-//! Particles are grouped by tile: blocks of [`TILE`] cells per axis. A particle touches nodes
+//! Particles are grouped by tile: blocks of [`TILE_X`] cells along x and [`TILE`] along the
+//! other axes. The tiles are long in x because particles are generated, and so stored, with x
+//! running fastest: a long tile's particles are a few long runs of consecutive particles, so
+//! a scatter in tile order reads the particle arrays almost in memory order (32-cell tiles
+//! made the 2D scatters and strain passes 15% faster than 4×4 tiles). A particle touches nodes
 //! from one node before its cell to two after it, so two particles whose tiles are two tiles
 //! apart on some axis never share a node. Tiles are coloured by the parity of their index on
 //! each axis (2^D colours); the colours run one after another and the tiles of one colour run
@@ -13,9 +17,23 @@ use crate::grid::RegularGrid;
 use rayon::prelude::*;
 use std::marker::PhantomData;
 
-/// Tile width in cells. Any width of at least 3 keeps same-coloured tiles node-disjoint for
-/// supports of up to four nodes per axis (Classic, uGIMP, B2SPLINE, B2GIMP).
+/// Tile width in cells along y and z. Any width of at least 3 keeps same-coloured tiles
+/// node-disjoint for supports of up to four nodes per axis (Classic, uGIMP, B2SPLINE, B2GIMP).
 pub const TILE: usize = 4;
+
+/// Tile width in cells along x (16 to 128 measured alike; 32 leaves many tiles per colour
+/// for the threads).
+pub const TILE_X: usize = 32;
+
+/// Tile width in cells along axis `a`.
+#[inline(always)]
+fn tile_width(a: usize) -> usize {
+    if a == 0 {
+        TILE_X
+    } else {
+        TILE
+    }
+}
 
 /// Particle counts below which [`ScatterPlan::for_each`] runs on one thread.
 pub const SERIAL_BELOW: usize = 16_384;
@@ -53,7 +71,7 @@ impl ScatterPlan {
         let colours = 1usize << D::N;
         let mut per_axis = [1usize; 3];
         for (a, n) in per_axis.iter_mut().enumerate().take(D::N) {
-            *n = grid.cells[a].div_ceil(TILE);
+            *n = grid.cells[a].div_ceil(tile_width(a));
         }
         self.tiles_per_axis = per_axis;
         // Key = colour · (tiles per colour) + tile index within the colour, so that sorting by
@@ -70,7 +88,7 @@ impl ScatterPlan {
                 let idx = grid.cell_indices(c as usize);
                 let (mut colour, mut within, mut stride) = (0usize, 0usize, 1usize);
                 for a in 0..D::N {
-                    let t = idx[a] / TILE;
+                    let t = idx[a] / tile_width(a);
                     colour |= (t & 1) << a;
                     within += (t / 2) * stride;
                     stride *= half[a];

@@ -13,8 +13,8 @@
 //!   these are no tensor product of per-axis weights.
 //!
 //! Stages read either layout through [`ShapeBuffers::visit`], which gives the nodes of a
-//! particle in the same order (x fastest) for both. The force scatter and the strain gather in
-//! 3D and the FMPM loop also read the separable layout line by line ([`ShapeBuffers::lines`]):
+//! particle in the same order (x fastest) for both. The force scatter, the strain gather and
+//! the FMPM loop also read the separable layout line by line ([`ShapeBuffers::lines`]):
 //! along one x line of a window S = s_x·s_yz and G = (ds_x·s_yz, s_x·ds_y s_z, s_x·s_y ds_z),
 //! so a stage forms its per-particle factors once per line and spends two multiply-adds per
 //! component and node instead of D + 1 (35% off the 3D force scatter).

@@ -31,8 +31,8 @@ pub fn extrapolate_grid_forces<D: Dim>(
         .map(|row| row.map(|x| -m * x));
         (sigma, particles.external_force[p])
     };
-    match shapes.lines().filter(|_| D::N == 3) {
-        // In 3D on separable buffers (in 2D the direct form is as fast):
+    match shapes.lines() {
+        // On separable buffers:
         // f_k = σm·G_k + S_k F along a line is P ds_k + Q s_k, with P = σm[:,0] s_yz and
         // Q = σm[:,1] ds_y s_z + σm[:,2] s_y ds_z + F s_yz.
         Some(lines) => plan.for_each(|p| {

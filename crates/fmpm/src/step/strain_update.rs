@@ -23,10 +23,9 @@ pub(crate) fn lumped_velocity<D: Dim>(nodes: &NodalFields<D>, velocity: &mut [D:
 /// L_p = Σ_i v_i ⊗ G_ip (3×3, zero beyond D; axisymmetric analyses add the hoop rate
 /// Σ_i v_r,i (N/r)_ip as L_θθ).
 ///
-/// In 3D on separable buffers the sum runs line by line: with a = Σ_k v_k s_k and
+/// On separable buffers the sum runs line by line: with a = Σ_k v_k s_k and
 /// b = Σ_k v_k ds_k over a line, its part is (b s_yz, a ds_y s_z, a s_y ds_z) per velocity
-/// component, two multiply-adds per component and node instead of three. In 2D the direct
-/// form is as fast.
+/// component, two multiply-adds per component and node instead of D + 1.
 #[inline(always)]
 pub(crate) fn velocity_gradient<D: Dim>(
     shapes: &ShapeBuffers<D>,
@@ -34,7 +33,7 @@ pub(crate) fn velocity_gradient<D: Dim>(
     velocity: &[D::Vector],
 ) -> [[f64; 3]; 3] {
     let mut l = [[0.0; 3]; 3];
-    match shapes.lines().filter(|_| D::N == 3) {
+    match shapes.lines() {
         Some(lines) => {
             for line in lines.of(p) {
                 let (mut a, mut b) = (D::Vector::default(), D::Vector::default());

@@ -421,11 +421,11 @@ impl<D: Dim> NodalFields<D> {
         }
     }
 
-    /// Zeroes every field (the "Initialize" task).
+    /// Zeroes the fields the scatters add to (the "Initialize" task). The momentum copy is
+    /// not: "Extrapolate Mass and Momentum" overwrites it whole before anything reads it.
     pub fn clear(&mut self) {
         par_fill(&mut self.mass, 0.0);
         par_fill(&mut self.momentum, D::Vector::default());
-        par_fill(&mut self.momentum_copy, D::Vector::default());
         par_fill(&mut self.force, D::Vector::default());
         par_fill(&mut self.active, false);
     }

@@ -53,15 +53,19 @@ pub struct ScatterPlan {
     chunk_count: Vec<u32>,
     /// Tiles per axis.
     tiles_per_axis: [usize; 3],
+    /// True when `order` and `tiles` hold the tiled grouping of `key`.
+    tiled: bool,
 }
 
 impl ScatterPlan {
-    /// Groups the particles by tile from their cells (0-based cell numbers). With `serial`
+    /// Groups the particles by tile from their cells (0-based cell numbers), or keeps the
+    /// grouping when no particle changed tiles since the last call. With `serial`
     /// (shape families whose support is not bounded to one node before and two after the
     /// particle's cell, such as CPDI's deformed domains) all particles form one tile, visited
     /// in particle order.
     pub fn build<D: Dim>(&mut self, grid: &RegularGrid<D>, cells: &[u32], serial: bool) {
         if serial {
+            self.tiled = false;
             self.order.clear();
             self.order.extend(0..cells.len() as u32);
             self.tiles.clear();
@@ -73,18 +77,21 @@ impl ScatterPlan {
         for (a, n) in per_axis.iter_mut().enumerate().take(D::N) {
             *n = grid.cells[a].div_ceil(tile_width(a));
         }
+        let same_tiling = self.tiles_per_axis == per_axis;
         self.tiles_per_axis = per_axis;
         // Key = colour · (tiles per colour) + tile index within the colour, so that sorting by
         // key groups by colour, then by tile.
         let half: Vec<usize> = (0..D::N).map(|a| per_axis[a].div_ceil(2)).collect();
         let per_colour: usize = half.iter().product();
         let keys = colours * per_colour;
+        let same_count = self.key.len() == cells.len();
         self.key.resize(cells.len(), 0);
-        self.key
+        let changed = self
+            .key
             .par_iter_mut()
             .zip(cells.par_iter())
             .with_min_len(4096)
-            .for_each(|(k, &c)| {
+            .map(|(k, &c)| {
                 let idx = grid.cell_indices(c as usize);
                 let (mut colour, mut within, mut stride) = (0usize, 0usize, 1usize);
                 for a in 0..D::N {
@@ -93,8 +100,17 @@ impl ScatterPlan {
                     within += (t / 2) * stride;
                     stride *= half[a];
                 }
-                *k = (colour * per_colour + within) as u32;
-            });
+                let new = (colour * per_colour + within) as u32;
+                let moved = *k != new;
+                *k = new;
+                moved
+            })
+            .reduce(|| false, |a, b| a || b);
+        // Particles change tiles far less often than cells: most steps keep the plan.
+        if self.tiled && same_tiling && same_count && !changed {
+            return;
+        }
+        self.tiled = true;
         self.counting_sort(keys);
         self.tiles.resize(colours, Vec::new());
         for (colour, tiles) in self.tiles.iter_mut().enumerate() {
@@ -316,5 +332,53 @@ mod tests {
             assert_eq!(plan.order, expected);
             assert_eq!(plan.tiles, plans[0].tiles);
         }
+    }
+
+    #[test]
+    fn a_rebuilt_plan_equals_a_fresh_one_whether_or_not_particles_changed_tiles() {
+        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec::regular(
+            vec![
+                AxisSpec::with_cell_size(0.0, 80.0, 1.0),
+                AxisSpec::with_cell_size(0.0, 20.0, 1.0),
+            ],
+            1.0,
+        ))
+        .unwrap();
+        let mut cells: Vec<u32> = (0..3000)
+            .map(|k| grid.cell_number(&[1 + (k * 7919) % 78, 1 + (k * 104_729) % 18]) as u32)
+            .collect();
+        let fresh = |cells: &[u32]| {
+            let mut plan = ScatterPlan::default();
+            plan.build(&grid, cells, false);
+            (plan.order, plan.tiles)
+        };
+        let mut plan = ScatterPlan::default();
+        plan.build(&grid, &cells, false);
+        // Particle 5 moves one cell within its tile along x, then to the next tile along y,
+        // then the set grows by one particle.
+        let [i, j] = grid.cell_indices(cells[5] as usize);
+        let within = if i % TILE_X == TILE_X - 1 {
+            i - 1
+        } else {
+            i + 1
+        };
+        let across = if j + TILE < 19 { j + TILE } else { j - TILE };
+        for step in 0..3 {
+            match step {
+                0 => cells[5] = grid.cell_number(&[within, j]) as u32,
+                1 => cells[5] = grid.cell_number(&[within, across]) as u32,
+                _ => cells.push(grid.cell_number(&[3, 3]) as u32),
+            }
+            plan.build(&grid, &cells, false);
+            assert_eq!(
+                (plan.order.clone(), plan.tiles.clone()),
+                fresh(&cells),
+                "step {step}"
+            );
+        }
+        // From the one-tile CPDI grouping back to tiles.
+        plan.build(&grid, &cells, true);
+        plan.build(&grid, &cells, false);
+        assert_eq!((plan.order.clone(), plan.tiles.clone()), fresh(&cells));
     }
 }

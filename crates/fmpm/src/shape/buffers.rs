@@ -77,6 +77,15 @@ pub struct NodeLine<'a> {
     pub sy_dsz: f64,
 }
 
+/// The `W` values of a nodal field on the line of nodes that starts at `first`: one bounds
+/// check per line instead of one per node.
+#[inline(always)]
+pub fn line_nodes<T, const W: usize>(field: &[T], first: usize) -> &[T; W] {
+    field[first..]
+        .first_chunk::<W>()
+        .expect("window lines lie inside the grid")
+}
+
 /// Line access to separable buffers ([`ShapeBuffers::lines`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Lines<'a, D: Dim> {
@@ -85,6 +94,12 @@ pub struct Lines<'a, D: Dim> {
 }
 
 impl<'a, D: Dim> Lines<'a, D> {
+    /// Nodes per line (the family's window width, the same for every particle).
+    #[inline(always)]
+    pub fn width(&self) -> usize {
+        self.separable.width
+    }
+
     /// The x lines of particle `p`'s window, in the node order of [`ShapeBuffers::visit`].
     ///
     /// An iterator rather than a callback: the caller's loop body then sits in the caller,
@@ -423,10 +438,10 @@ impl Separable {
         use ShapeFunction as F;
         let (g, pts) = (grid, particles);
         match family {
-            F::Classic => self.fill(g, pts, |xi, ell| F::Classic.window_weights(xi, ell)),
-            F::UGimp => self.fill(g, pts, |xi, ell| F::UGimp.window_weights(xi, ell)),
-            F::B2Spline => self.fill(g, pts, |xi, ell| F::B2Spline.window_weights(xi, ell)),
-            F::B2Gimp => self.fill(g, pts, |xi, ell| F::B2Gimp.window_weights(xi, ell)),
+            F::Classic => self.fill(g, pts, |xi, ell| F::Classic.windows(D::N, xi, ell)),
+            F::UGimp => self.fill(g, pts, |xi, ell| F::UGimp.windows(D::N, xi, ell)),
+            F::B2Spline => self.fill(g, pts, |xi, ell| F::B2Spline.windows(D::N, xi, ell)),
+            F::B2Gimp => self.fill(g, pts, |xi, ell| F::B2Gimp.windows(D::N, xi, ell)),
             F::LCpdi | F::QCpdi | F::B2Cpdi => unreachable!("CPDI uses the listed layout"),
         }
     }
@@ -436,7 +451,7 @@ impl Separable {
         &mut self,
         grid: &RegularGrid<D>,
         particles: &ParticleSet<D>,
-        window: impl Fn(f64, f64) -> super::AxisWindow + Sync,
+        windows: impl Fn(&[f64; 3], &[f64; 3]) -> [super::AxisWindow; 3] + Sync,
     ) {
         let node_stride = self.node_stride;
         self.base
@@ -448,8 +463,8 @@ impl Separable {
             .for_each(|(p, ((base, included), rows))| {
                 let (idx, xi, ell) = natural_coordinates(grid, &domain_of(particles, p));
                 let mut first = grid.node_number(&idx) as isize;
-                for a in 0..D::N {
-                    let w = window(xi[a], ell[a]);
+                let windows = windows(&xi, &ell);
+                for (a, w) in windows.iter().enumerate().take(D::N) {
                     let scale = 2.0 * grid.inv_h[a];
                     rows[a] = AxisRow {
                         s: w.s,

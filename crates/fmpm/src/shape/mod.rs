@@ -33,8 +33,31 @@ use crate::model::ShapeFunction;
 
 #[cfg(test)]
 pub(crate) use buffers::tests::scattered_particles;
-pub use buffers::{AxisRow, Lines, LinesOf, NodeLine, NodeShape, ShapeBuffers};
+
+/// Runs `$body` with `$w` (a window width, 2 to 4) as the constant `$W`, so that loops over a
+/// window line have a trip count the compiler knows: unrolled, and free of bounds checks on
+/// the line's `[f64; 4]` rows. The match is on a value that is the same for every particle.
+macro_rules! with_window_width {
+    ($w:expr, $W:ident => $body:expr) => {
+        match $w {
+            2 => {
+                const $W: usize = 2;
+                $body
+            }
+            3 => {
+                const $W: usize = 3;
+                $body
+            }
+            _ => {
+                const $W: usize = 4;
+                $body
+            }
+        }
+    };
+}
+pub use buffers::{line_nodes, AxisRow, Lines, LinesOf, NodeLine, NodeShape, ShapeBuffers};
 pub use cpdi::DomainNodeOutside;
+pub(crate) use with_window_width;
 
 /// Natural coordinates of the four candidate nodes along one axis, relative to the cell, and
 /// their node offsets from the cell's lower node.
@@ -113,14 +136,45 @@ impl ShapeFunction {
     /// branches on the particle's position (see [`ugimp::weight_or_zero`]). Not for CPDI.
     #[inline(always)]
     pub(crate) fn window_weights(self, xi: f64, ell: f64) -> AxisWindow {
-        let width = self.nodes_per_axis();
-        let inv_ell = 1.0 / ell;
-        // All four candidates, lane by lane (the compiler evaluates them as one vector), with a
-        // zero fifth lane for windows that start at the second candidate.
-        let (mut s, mut ds, mut included) = ([0.0; 5], [0.0; 5], [false; 5]);
-        for (k, &(node, _)) in CANDIDATES.iter().enumerate() {
-            (s[k], ds[k], included[k]) = self.candidate_weight(xi, node, ell, inv_ell);
+        self.windows(1, &[xi, 0.0, 0.0], &[ell, 1.0, 1.0])[0]
+    }
+
+    /// [`window_weights`](Self::window_weights) of the first `dims` axes at once: the
+    /// candidates of all axes are evaluated as one array of 4·dims lanes, which the compiler
+    /// turns into one or two vectors (wide vectors halve the instructions of one axis at a
+    /// time).
+    #[inline(always)]
+    pub(crate) fn windows(self, dims: usize, xi: &[f64; 3], ell: &[f64; 3]) -> [AxisWindow; 3] {
+        const LANES: usize = 4 * 3;
+        let (mut x, mut node) = ([0.0; LANES], [0.0; LANES]);
+        let (mut l, mut inv_l) = ([1.0; LANES], [1.0; LANES]);
+        for a in 0..dims {
+            let inv_ell = 1.0 / ell[a];
+            for (k, &(candidate, _)) in CANDIDATES.iter().enumerate() {
+                (x[4 * a + k], node[4 * a + k]) = (xi[a], candidate);
+                (l[4 * a + k], inv_l[4 * a + k]) = (ell[a], inv_ell);
+            }
         }
+        let (mut s, mut ds, mut included) = ([0.0; LANES], [0.0; LANES], [false; LANES]);
+        for i in 0..4 * dims {
+            (s[i], ds[i], included[i]) = self.candidate_weight(x[i], node[i], l[i], inv_l[i]);
+        }
+        let mut windows = [AxisWindow::default(); 3];
+        for (a, window) in windows.iter_mut().enumerate().take(dims) {
+            let lanes = 4 * a..4 * a + 4;
+            *window = self.window_of(
+                s[lanes.clone()].try_into().unwrap(),
+                ds[lanes.clone()].try_into().unwrap(),
+                included[lanes].try_into().unwrap(),
+            );
+        }
+        windows
+    }
+
+    /// The window of one axis from the weights of its four candidates.
+    #[inline(always)]
+    fn window_of(self, s: [f64; 4], ds: [f64; 4], included: [bool; 4]) -> AxisWindow {
+        let width = self.nodes_per_axis();
         // The window opens at the node before the cell when that node is included (Classic
         // only has the cell's own two), and never runs past the fourth candidate.
         let first = match self {

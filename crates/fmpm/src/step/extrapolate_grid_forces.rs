@@ -9,7 +9,7 @@ use crate::grid::NodalFields;
 use crate::particles::voigt::*;
 use crate::particles::ParticleSet;
 use crate::scatter::{Disjoint, ScatterPlan};
-use crate::shape::ShapeBuffers;
+use crate::shape::{with_window_width, ShapeBuffers};
 
 /// Scatters internal and particle external forces to the grid.
 #[doc(alias = "GridForcesTask")]
@@ -35,7 +35,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
         // On separable buffers:
         // f_k = σm·G_k + S_k F along a line is P ds_k + Q s_k, with P = σm[:,0] s_yz and
         // Q = σm[:,1] ds_y s_z + σm[:,2] s_y ds_z + F s_yz.
-        Some(lines) => plan.for_each(|p| {
+        Some(lines) => with_window_width!(lines.width(), W => plan.for_each(|p| {
             let (sigma, fp) = loads(p);
             for line in lines.of(p) {
                 let (mut pk, mut qk) = (D::Vector::default(), D::Vector::default());
@@ -46,7 +46,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
                         qk[a] += sigma[a][2] * line.sy_dsz;
                     }
                 }
-                for k in 0..line.width {
+                for k in 0..W {
                     // SAFETY: the scatter plan keeps concurrently visited particles
                     // node-disjoint.
                     let f = unsafe { force.get(line.first + k) };
@@ -55,7 +55,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
                     }
                 }
             }
-        }),
+        })),
         None => {
             let axisymmetric = shapes.is_axisymmetric();
             plan.for_each(|p| {

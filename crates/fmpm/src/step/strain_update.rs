@@ -6,7 +6,7 @@ use crate::error::RunError;
 use crate::grid::NodalFields;
 use crate::materials::{Material, PointState};
 use crate::particles::ParticleSet;
-use crate::shape::ShapeBuffers;
+use crate::shape::{with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -32,40 +32,60 @@ pub(crate) fn velocity_gradient<D: Dim>(
     p: usize,
     velocity: &[D::Vector],
 ) -> [[f64; 3]; 3] {
-    let mut l = [[0.0; 3]; 3];
     match shapes.lines() {
-        Some(lines) => {
-            for line in lines.of(p) {
-                let (mut a, mut b) = (D::Vector::default(), D::Vector::default());
-                for k in 0..line.width {
-                    let v = &velocity[line.first + k];
-                    for c in 0..D::N {
-                        a[c] += v[c] * line.s[k];
-                        b[c] += v[c] * line.ds[k];
-                    }
-                }
-                for c in 0..D::N {
-                    l[c][0] += b[c] * line.syz;
-                    l[c][1] += a[c] * line.dsy_sz;
-                    l[c][2 % D::N] += a[c] * line.sy_dsz;
-                }
+        Some(lines) => velocity_gradient_on_lines(&lines, lines.width(), p, velocity),
+        None => velocity_gradient_listed(shapes, p, velocity),
+    }
+}
+
+/// [`velocity_gradient`] on separable buffers of window width `width`.
+#[inline(always)]
+fn velocity_gradient_on_lines<D: Dim>(
+    lines: &Lines<'_, D>,
+    width: usize,
+    p: usize,
+    velocity: &[D::Vector],
+) -> [[f64; 3]; 3] {
+    let mut l = [[0.0; 3]; 3];
+    for line in lines.of(p) {
+        let (mut a, mut b) = (D::Vector::default(), D::Vector::default());
+        let v_line = &velocity[line.first..line.first + width];
+        for k in 0..width {
+            let v = &v_line[k];
+            for c in 0..D::N {
+                a[c] += v[c] * line.s[k];
+                b[c] += v[c] * line.ds[k];
             }
         }
-        None => {
-            let axisymmetric = shapes.is_axisymmetric();
-            shapes.visit(p, |n| {
-                let v = &velocity[n.node];
-                for a in 0..D::N {
-                    for c in 0..D::N {
-                        l[a][c] += v[a] * n.g[c];
-                    }
-                }
-                if axisymmetric {
-                    l[2][2] += v[0] * n.hoop;
-                }
-            });
+        for c in 0..D::N {
+            l[c][0] += b[c] * line.syz;
+            l[c][1] += a[c] * line.dsy_sz;
+            l[c][2 % D::N] += a[c] * line.sy_dsz;
         }
     }
+    l
+}
+
+/// [`velocity_gradient`] on listed buffers.
+#[inline(always)]
+fn velocity_gradient_listed<D: Dim>(
+    shapes: &ShapeBuffers<D>,
+    p: usize,
+    velocity: &[D::Vector],
+) -> [[f64; 3]; 3] {
+    let mut l = [[0.0; 3]; 3];
+    let axisymmetric = shapes.is_axisymmetric();
+    shapes.visit(p, |n| {
+        let v = &velocity[n.node];
+        for a in 0..D::N {
+            for c in 0..D::N {
+                l[a][c] += v[a] * n.g[c];
+            }
+        }
+        if axisymmetric {
+            l[2][2] += v[0] * n.hoop;
+        }
+    });
     l
 }
 
@@ -102,8 +122,12 @@ impl<D: Dim> StrainPass<'_, D> {
     /// Δu = L_p dt_s and the constitutive update of particle `p`; false when the new stress
     /// or J is not finite.
     #[inline(always)]
-    fn update_point(&self, p: usize, material: u32, fields: &mut PointFields<'_>) -> bool {
-        let mut du = velocity_gradient(self.shapes, p, self.velocity);
+    fn update_point(
+        &self,
+        mut du: [[f64; 3]; 3],
+        material: u32,
+        fields: &mut PointFields<'_>,
+    ) -> bool {
         for row in du.iter_mut() {
             for x in row.iter_mut() {
                 *x *= self.dt_s;
@@ -150,6 +174,29 @@ impl<D: Dim> StrainPass<'_, D> {
 
     /// Updates every particle's stress, in parallel in particle order.
     pub fn run(&self, particles: &mut ParticleSet<D>) -> Result<(), RunError> {
+        // One copy of the pass per layout and, in 2D, window width: constant trip counts for
+        // the gather's loops made the 2D passes 10% faster and the 3D ones 20% slower.
+        let velocity = self.velocity;
+        match self.shapes.lines() {
+            Some(lines) if D::N == 2 => with_window_width!(lines.width(), W => {
+                self.run_with(particles, |p| velocity_gradient_on_lines(&lines, W, p, velocity))
+            }),
+            Some(lines) => self.run_with(particles, |p| {
+                velocity_gradient_on_lines(&lines, lines.width(), p, velocity)
+            }),
+            None => self.run_with(particles, |p| {
+                velocity_gradient_listed(self.shapes, p, velocity)
+            }),
+        }
+    }
+
+    /// The pass with L_p from `gradient(p)`.
+    #[inline(always)]
+    fn run_with(
+        &self,
+        particles: &mut ParticleSet<D>,
+        gradient: impl Fn(usize) -> [[f64; 3]; 3] + Sync,
+    ) -> Result<(), RunError> {
         let ParticleSet {
             material,
             stress,
@@ -181,7 +228,7 @@ impl<D: Dim> StrainPass<'_, D> {
                     j,
                     work,
                 };
-                if !self.update_point(p, material[p], &mut fields) {
+                if !self.update_point(gradient(p), material[p], &mut fields) {
                     first_bad.fetch_min(p, Ordering::Relaxed);
                 }
             });

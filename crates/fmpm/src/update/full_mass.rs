@@ -12,7 +12,7 @@ use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
 use crate::grid::NodalFields;
 use crate::scatter::{Disjoint, ScatterPlan};
-use crate::shape::ShapeBuffers;
+use crate::shape::{line_nodes, with_window_width, ShapeBuffers};
 use crate::simulation::NodalScratch;
 use rayon::prelude::*;
 
@@ -36,7 +36,9 @@ pub(crate) fn full_mass_loop<D: Dim>(
         correction,
         ..
     } = scratch;
-    correction.fill(D::Vector::default());
+    // The correction is zero here: allocated zero, and each order's node pass below leaves it
+    // zero, so no pass is spent clearing it.
+    debug_assert!(correction.iter().all(|q| *q == D::Vector::default()));
     for order_k in 2..=order {
         // For each particle, w_p = Σ_j S_pj Δv_j, then q_i += M_p S_pi w_p: one pass over the
         // shape buffers, in the scatter plan's fixed order.
@@ -45,12 +47,13 @@ pub(crate) fn full_mass_loop<D: Dim>(
         match shapes.lines() {
             // Along a line S_k = s_k s_yz: w = Σ_lines s_yz Σ_k s_k Δv_k, and node k of a line
             // receives s_k (M_p s_yz w).
-            Some(lines) => plan.for_each(|p| {
+            Some(lines) => with_window_width!(lines.width(), W => plan.for_each(|p| {
                 let mut w = D::Vector::default();
                 for line in lines.of(p) {
                     let mut along = D::Vector::default();
-                    for k in 0..line.width {
-                        axpy::<D>(&mut along, line.s[k], &inc[line.first + k]);
+                    let inc_line = line_nodes::<_, W>(inc, line.first);
+                    for k in 0..W {
+                        axpy::<D>(&mut along, line.s[k], &inc_line[k]);
                     }
                     axpy::<D>(&mut w, line.syz, &along);
                 }
@@ -60,12 +63,12 @@ pub(crate) fn full_mass_loop<D: Dim>(
                     for c in 0..D::N {
                         line_w[c] *= m_p * line.syz;
                     }
-                    for k in 0..line.width {
+                    for k in 0..W {
                         // SAFETY: the plan keeps concurrently visited particles node-disjoint.
                         axpy::<D>(unsafe { q.get(line.first + k) }, line.s[k], &line_w);
                     }
                 }
-            }),
+            })),
             None => plan.for_each(|p| {
                 let mut w = D::Vector::default();
                 shapes.visit(p, |n| axpy::<D>(&mut w, n.s, &inc[n.node]));

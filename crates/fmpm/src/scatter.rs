@@ -213,6 +213,20 @@ unsafe impl<T: Send> Sync for Disjoint<'_, T> {}
 unsafe impl<T: Send> Send for Disjoint<'_, T> {}
 
 impl<'a, T> Disjoint<'a, T> {
+    /// A copy of the view for one visit, to call [`get`](Self::get) on.
+    ///
+    /// A scatter's closure reads the view through a shared reference; writes through the
+    /// slice might, for all the compiler knows, change the view itself, so it reloads the
+    /// slice's address from memory after every nodal write. A local copy stays in registers.
+    #[inline(always)]
+    pub fn local(&self) -> Disjoint<'a, T> {
+        Disjoint {
+            ptr: self.ptr,
+            len: self.len,
+            _borrow: PhantomData,
+        }
+    }
+
     /// Wraps a slice for the duration of one scatter.
     pub fn new(slice: &'a mut [T]) -> Self {
         Disjoint {

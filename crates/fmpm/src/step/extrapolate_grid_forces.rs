@@ -36,6 +36,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
         // f_k = σm·G_k + S_k F along a line is P ds_k + Q s_k, with P = σm[:,0] s_yz and
         // Q = σm[:,1] ds_y s_z + σm[:,2] s_y ds_z + F s_yz.
         Some(lines) => with_window_width!(lines.width(), W => plan.for_each(|p| {
+            let force = force.local();
             let (sigma, fp) = loads(p);
             for line in lines.of(p) {
                 let (mut pk, mut qk) = (D::Vector::default(), D::Vector::default());
@@ -59,6 +60,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
         None => {
             let axisymmetric = shapes.is_axisymmetric();
             plan.for_each(|p| {
+                let force = force.local();
                 let (sigma, fp) = loads(p);
                 shapes.visit(p, |n| {
                     // SAFETY: the scatter plan keeps concurrently visited particles

@@ -56,6 +56,7 @@ fn scatter_momentum<D: Dim>(
     let active = Disjoint::new(&mut nodes.active);
     let affine = !particles.velocity_gradient.is_empty();
     plan.for_each(|p| {
+        let (mass, momentum, active) = (mass.local(), momentum.local(), active.local());
         let m_p = particles.mass[p];
         let v_p = particles.velocity[p];
         // The velocity extrapolated to node i: v_p, or the affine field at x_i.

@@ -48,6 +48,7 @@ pub(crate) fn full_mass_loop<D: Dim>(
             // Along a line S_k = s_k s_yz: w = Σ_lines s_yz Σ_k s_k Δv_k, and node k of a line
             // receives s_k (M_p s_yz w).
             Some(lines) => with_window_width!(lines.width(), W => plan.for_each(|p| {
+                let q = q.local();
                 let mut w = D::Vector::default();
                 for line in lines.of(p) {
                     let mut along = D::Vector::default();
@@ -70,6 +71,7 @@ pub(crate) fn full_mass_loop<D: Dim>(
                 }
             })),
             None => plan.for_each(|p| {
+                let q = q.local();
                 let mut w = D::Vector::default();
                 shapes.visit(p, |n| axpy::<D>(&mut w, n.s, &inc[n.node]));
                 let m_p = particle_mass[p];

@@ -255,6 +255,18 @@ impl<'a, T> Disjoint<'a, T> {
         // SAFETY: in bounds and exclusive per the caller's contract.
         unsafe { &mut *self.ptr.add(i) }
     }
+
+    /// The `W` elements from `first` on (a line of a shape window), as one array.
+    ///
+    /// # Safety
+    /// As for [`get`](Self::get), for each of the `W` indices.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn get_line<const W: usize>(&self, first: usize) -> &mut [T; W] {
+        debug_assert!(first + W <= self.len, "line {first}+{W} outside the grid");
+        // SAFETY: in bounds and exclusive per the caller's contract.
+        unsafe { &mut *(self.ptr.add(first) as *mut [T; W]) }
+    }
 }
 
 #[cfg(test)]

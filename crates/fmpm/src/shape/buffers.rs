@@ -75,6 +75,8 @@ pub struct NodeLine<'a> {
     pub dsy_sz: f64,
     /// s_y (ds_z/dz) of the line (0 in 2D).
     pub sy_dsz: f64,
+    /// Bit k set when node k of the line is included (the y and z of a line always are).
+    pub x_mask: u8,
 }
 
 /// The `W` values of a nodal field on the line of nodes that starts at `first`: one bounds
@@ -117,6 +119,7 @@ impl<'a, D: Dim> Lines<'a, D> {
             iz: if y.is_empty() { z.end } else { z.start },
             y,
             z_end: z.end,
+            x_mask: sep.included[p][0],
             _dim: std::marker::PhantomData,
         }
     }
@@ -132,6 +135,7 @@ pub struct LinesOf<'a, D: Dim> {
     iy: usize,
     iz: usize,
     z_end: usize,
+    x_mask: u8,
     _dim: std::marker::PhantomData<D>,
 }
 
@@ -164,6 +168,7 @@ impl<'a, D: Dim> Iterator for LinesOf<'a, D> {
             syz: sy * sz,
             dsy_sz: dsy * sz,
             sy_dsz: sy * dsz,
+            x_mask: self.x_mask,
         })
     }
 }

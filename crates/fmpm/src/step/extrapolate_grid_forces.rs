@@ -47,13 +47,15 @@ pub fn extrapolate_grid_forces<D: Dim>(
                         qk[a] += sigma[a][2] * line.sy_dsz;
                     }
                 }
+                // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
+                let f_line = unsafe { force.get_line::<W>(line.first) };
+                let (s, ds) = (*line.s, *line.ds);
                 for k in 0..W {
-                    // SAFETY: the scatter plan keeps concurrently visited particles
-                    // node-disjoint.
-                    let f = unsafe { force.get(line.first + k) };
+                    let mut f = f_line[k];
                     for a in 0..D::N {
-                        f[a] += pk[a] * line.ds[k] + qk[a] * line.s[k];
+                        f[a] += pk[a] * ds[k] + qk[a] * s[k];
                     }
+                    f_line[k] = f;
                 }
             }
         })),

@@ -13,7 +13,7 @@ use crate::dim::{axpy, Dim};
 use crate::grid::{par_copy, par_fill, NodalFields, RegularGrid};
 use crate::particles::ParticleSet;
 use crate::scatter::{Disjoint, ScatterPlan};
-use crate::shape::ShapeBuffers;
+use crate::shape::{with_window_width, Lines, ShapeBuffers};
 
 /// Scatters mass and momentum to the grid and saves the momentum copy.
 #[doc(alias = "MassAndMomentumTask")]
@@ -55,6 +55,13 @@ fn scatter_momentum<D: Dim>(
     let momentum = Disjoint::new(&mut nodes.momentum);
     let active = Disjoint::new(&mut nodes.active);
     let affine = !particles.velocity_gradient.is_empty();
+    if let Some(lines) = shapes.lines().filter(|_| !affine) {
+        let (m, v) = (&particles.mass, &particles.velocity);
+        with_window_width!(lines.width(), W => plan.for_each(|p| {
+            scatter_on_lines::<D, W>(&lines, p, m[p], &v[p], &mass, &momentum, with_mass.then_some(&active))
+        }));
+        return;
+    }
     plan.for_each(|p| {
         let (mass, momentum, active) = (mass.local(), momentum.local(), active.local());
         let m_p = particles.mass[p];
@@ -97,4 +104,49 @@ fn scatter_momentum<D: Dim>(
             }),
         }
     });
+}
+
+/// One particle's part of [`scatter_momentum`] (without velocity-gradient tracking) on
+/// separable buffers of window width `W`, a line of nodes at a time: each line's nodal values
+/// are read as one array, updated and written back, which lets the compiler update two nodes
+/// per vector operation. S_ip = s_k s_yz as [`ShapeBuffers::visit`] forms it, so the sums are
+/// bit for bit those of the per-node form. Must run inside [`ScatterPlan::for_each`].
+#[inline(always)]
+fn scatter_on_lines<D: Dim, const W: usize>(
+    lines: &Lines<'_, D>,
+    p: usize,
+    m_p: f64,
+    v_p: &D::Vector,
+    mass: &Disjoint<'_, f64>,
+    momentum: &Disjoint<'_, D::Vector>,
+    active: Option<&Disjoint<'_, bool>>,
+) {
+    let (mass, momentum, active) = (mass.local(), momentum.local(), active.map(|a| a.local()));
+    for line in lines.of(p) {
+        let s = *line.s;
+        // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
+        let p_line = unsafe { momentum.get_line::<W>(line.first) };
+        let mut p_new = *p_line;
+        let mut w = [0.0; W];
+        for k in 0..W {
+            w[k] = s[k] * line.syz * m_p;
+            axpy::<D>(&mut p_new[k], w[k], v_p);
+        }
+        *p_line = p_new;
+        if let Some(active) = &active {
+            // SAFETY: as above.
+            let (m_line, a_line) = unsafe {
+                (
+                    mass.get_line::<W>(line.first),
+                    active.get_line::<W>(line.first),
+                )
+            };
+            let (mut m_new, mut a_new) = (*m_line, *a_line);
+            for k in 0..W {
+                m_new[k] += w[k];
+                a_new[k] |= (line.x_mask >> k) & 1 != 0;
+            }
+            (*m_line, *a_line) = (m_new, a_new);
+        }
+    }
 }

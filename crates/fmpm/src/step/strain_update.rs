@@ -50,11 +50,12 @@ fn velocity_gradient_on_lines<D: Dim>(
     for line in lines.of(p) {
         let (mut a, mut b) = (D::Vector::default(), D::Vector::default());
         let v_line = &velocity[line.first..line.first + width];
+        let (s, ds) = (*line.s, *line.ds);
         for k in 0..width {
             let v = &v_line[k];
             for c in 0..D::N {
-                a[c] += v[c] * line.s[k];
-                b[c] += v[c] * line.ds[k];
+                a[c] += v[c] * s[k];
+                b[c] += v[c] * ds[k];
             }
         }
         for c in 0..D::N {

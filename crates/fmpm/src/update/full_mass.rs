@@ -52,9 +52,9 @@ pub(crate) fn full_mass_loop<D: Dim>(
                 let mut w = D::Vector::default();
                 for line in lines.of(p) {
                     let mut along = D::Vector::default();
-                    let inc_line = line_nodes::<_, W>(inc, line.first);
+                    let (s, inc_line) = (*line.s, *line_nodes::<_, W>(inc, line.first));
                     for k in 0..W {
-                        axpy::<D>(&mut along, line.s[k], &inc_line[k]);
+                        axpy::<D>(&mut along, s[k], &inc_line[k]);
                     }
                     axpy::<D>(&mut w, line.syz, &along);
                 }
@@ -64,10 +64,13 @@ pub(crate) fn full_mass_loop<D: Dim>(
                     for c in 0..D::N {
                         line_w[c] *= m_p * line.syz;
                     }
+                    // SAFETY: the plan keeps concurrently visited particles node-disjoint.
+                    let q_line = unsafe { q.get_line::<W>(line.first) };
+                    let (s, mut q_new) = (*line.s, *q_line);
                     for k in 0..W {
-                        // SAFETY: the plan keeps concurrently visited particles node-disjoint.
-                        axpy::<D>(unsafe { q.get(line.first + k) }, line.s[k], &line_w);
+                        axpy::<D>(&mut q_new[k], s[k], &line_w);
                     }
+                    *q_line = q_new;
                 }
             })),
             None => plan.for_each(|p| {

@@ -192,7 +192,9 @@ impl ScatterPlan {
             if self.order.len() < SERIAL_BELOW {
                 tiles.iter().for_each(tile);
             } else {
-                tiles.par_iter().with_min_len(4).for_each(tile);
+                // One tile per task: long tiles hold enough work each, and the few heavy ones
+                // (where the bodies are) balance better (3D FMPM on two threads +2–10%).
+                tiles.par_iter().with_min_len(1).for_each(tile);
             }
         }
     }

@@ -277,16 +277,17 @@ mod tests {
     use crate::dim::D2;
     use crate::model::{AxisSpec, GridSpec};
 
+    /// A 2D grid of unit cells, `nx` by `ny` (before the border cells).
+    fn unit_grid(nx: usize, ny: usize) -> RegularGrid<D2> {
+        let axis = |n: usize| AxisSpec::with_cell_size(0.0, n as f64, 1.0);
+        RegularGrid::new(&GridSpec::regular(vec![axis(nx), axis(ny)], 1.0)).unwrap()
+    }
+
     #[test]
     fn every_particle_is_visited_once_and_same_coloured_tiles_share_no_node() {
-        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec::regular(
-            vec![
-                AxisSpec::with_cell_size(0.0, 30.0, 1.0),
-                AxisSpec::with_cell_size(0.0, 17.0, 1.0),
-            ],
-            1.0,
-        ))
-        .unwrap();
+        // 100 cells along x: several tiles of each colour on both axes.
+        let grid = unit_grid(100, 17);
+        assert!(grid.cells[0] > 3 * TILE_X);
         // Three particles in every interior cell, in a scrambled order.
         let mut cells = Vec::new();
         for k in 0..3 {
@@ -329,14 +330,7 @@ mod tests {
 
     #[test]
     fn the_order_is_a_stable_sort_by_tile_for_every_thread_count() {
-        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec::regular(
-            vec![
-                AxisSpec::with_cell_size(0.0, 41.0, 1.0),
-                AxisSpec::with_cell_size(0.0, 23.0, 1.0),
-            ],
-            1.0,
-        ))
-        .unwrap();
+        let grid = unit_grid(41, 23);
         let cells: Vec<u32> = (0..5000)
             .map(|k| {
                 let (i, j) = (1 + (k * 7919) % 41, 1 + (k * 104_729) % 23);
@@ -364,14 +358,7 @@ mod tests {
 
     #[test]
     fn a_rebuilt_plan_equals_a_fresh_one_whether_or_not_particles_changed_tiles() {
-        let grid: RegularGrid<D2> = RegularGrid::new(&GridSpec::regular(
-            vec![
-                AxisSpec::with_cell_size(0.0, 80.0, 1.0),
-                AxisSpec::with_cell_size(0.0, 20.0, 1.0),
-            ],
-            1.0,
-        ))
-        .unwrap();
+        let grid = unit_grid(80, 20);
         let mut cells: Vec<u32> = (0..3000)
             .map(|k| grid.cell_number(&[1 + (k * 7919) % 78, 1 + (k * 104_729) % 18]) as u32)
             .collect();

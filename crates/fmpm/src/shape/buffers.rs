@@ -621,12 +621,7 @@ pub(crate) mod tests {
 
     #[test]
     fn separable_layout_matches_the_listed_one_for_every_tensor_family() {
-        for family in [
-            ShapeFunction::Classic,
-            ShapeFunction::UGimp,
-            ShapeFunction::B2Spline,
-            ShapeFunction::B2Gimp,
-        ] {
+        for family in crate::shape::TENSOR_FAMILIES {
             check::<D2>(family);
             check::<D3>(family);
         }

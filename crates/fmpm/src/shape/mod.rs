@@ -34,6 +34,15 @@ use crate::model::ShapeFunction;
 #[cfg(test)]
 pub(crate) use buffers::tests::scattered_particles;
 
+/// The tensor-product families (the separable layout's), for tests that run each.
+#[cfg(test)]
+pub(crate) const TENSOR_FAMILIES: [ShapeFunction; 4] = [
+    ShapeFunction::Classic,
+    ShapeFunction::UGimp,
+    ShapeFunction::B2Spline,
+    ShapeFunction::B2Gimp,
+];
+
 /// Runs `$body` with `$w` (a window width, 2 to 4) as the constant `$W`, so that loops over a
 /// window line have a trip count the compiler knows: unrolled, and free of bounds checks on
 /// the line's `[f64; 4]` rows. The match is on a value that is the same for every particle.

@@ -147,12 +147,7 @@ mod tests {
 
     #[test]
     fn line_forms_match_the_per_node_forms() {
-        for family in [
-            ShapeFunction::Classic,
-            ShapeFunction::UGimp,
-            ShapeFunction::B2Spline,
-            ShapeFunction::B2Gimp,
-        ] {
+        for family in crate::shape::TENSOR_FAMILIES {
             check::<D2>(family);
             check::<D3>(family);
         }

@@ -44,6 +44,8 @@ pub struct RegularGrid<D: Dim> {
     pub node_stride: D::Index,
     /// Cell stride per axis: 1, Nx, Nx·Ny.
     pub cell_stride: D::Index,
+    /// 1/cell stride per axis, for decoding cell numbers without integer divisions.
+    inv_cell_stride: [f64; 3],
     /// Node coordinates along each axis (`cells[a] + 1` of them; min + i·h on a regular grid).
     pub axis_nodes: [Vec<f64>; 3],
     /// What only a tartan grid has; `None` on a regular grid.
@@ -84,6 +86,7 @@ impl<D: Dim> RegularGrid<D> {
             user_max: Default::default(),
             node_stride: Default::default(),
             cell_stride: Default::default(),
+            inv_cell_stride: [1.0; 3],
             axis_nodes: Default::default(),
             tartan: None,
         };
@@ -105,6 +108,7 @@ impl<D: Dim> RegularGrid<D> {
             g.inv_h[a] = 1.0 / g.h[a];
             g.node_stride[a] = ns;
             g.cell_stride[a] = cs;
+            g.inv_cell_stride[a] = 1.0 / cs as f64;
             ns *= g.cells[a] + 1;
             cs *= g.cells[a];
         }
@@ -291,12 +295,23 @@ impl<D: Dim> RegularGrid<D> {
     }
 
     /// Per-axis indices of a cell number.
-    pub fn cell_indices(&self, mut cell: usize) -> D::Index {
+    ///
+    /// Each index is the quotient by the axis's cell stride, taken as (rest + ½)·(1/stride)
+    /// truncated: that product lies at least ½/stride from an integer, far beyond its rounding
+    /// error for any cell number below 2^40, so it is exact, and it spares the step two or
+    /// three integer divisions per particle (the scatter plan decodes every particle's cell
+    /// every step).
+    #[inline]
+    pub fn cell_indices(&self, cell: usize) -> D::Index {
+        debug_assert!(cell < self.cell_stride[D::N - 1] * self.cells[D::N - 1]);
         let mut idx = D::Index::default();
-        for a in 0..D::N {
-            idx[a] = cell % self.cells[a];
-            cell /= self.cells[a];
+        let mut rest = cell;
+        for a in (1..D::N).rev() {
+            let q = ((rest as f64 + 0.5) * self.inv_cell_stride[a]) as usize;
+            idx[a] = q;
+            rest -= q * self.cell_stride[a];
         }
+        idx[0] = rest;
         idx
     }
 
@@ -445,7 +460,7 @@ impl<D: Dim> NodalFields<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dim::D2;
+    use crate::dim::{D2, D3};
     use crate::model::AxisSpec;
 
     fn two_disks_grid() -> RegularGrid<D2> {
@@ -480,6 +495,45 @@ mod tests {
         .unwrap();
         assert_eq!(g.user_max[0], 11.0);
         assert_eq!(g.cells[0], 13);
+    }
+
+    #[test]
+    fn cell_numbers_decode_to_the_indices_they_were_made_of() {
+        // A 3D grid whose strides (1, 97, 97·89) are no powers of two, every cell, and the
+        // largest cells of a grid near the u32 limit: the reciprocal decode matches the integer
+        // division everywhere.
+        let g: RegularGrid<D3> = RegularGrid::new(&GridSpec::regular(
+            vec![
+                AxisSpec::with_cell_size(0.0, 95.0, 1.0),
+                AxisSpec::with_cell_size(0.0, 87.0, 1.0),
+                AxisSpec::with_cell_size(0.0, 11.0, 1.0),
+            ],
+            1.0,
+        ))
+        .unwrap();
+        assert_eq!(g.cells, [97, 89, 13]);
+        for cell in 0..g.cell_count() {
+            let idx = g.cell_indices(cell);
+            let expected = [cell % 97, (cell / 97) % 89, cell / (97 * 89)];
+            assert_eq!(idx, expected, "cell {cell}");
+            assert_eq!(g.cell_number(&idx), cell);
+        }
+        let big: RegularGrid<D3> = RegularGrid::new(&GridSpec::regular(
+            vec![
+                AxisSpec::with_cell_size(0.0, 1999.0, 1.0),
+                AxisSpec::with_cell_size(0.0, 1999.0, 1.0),
+                AxisSpec::with_cell_size(0.0, 1071.0, 1.0),
+            ],
+            1.0,
+        ))
+        .unwrap();
+        let n = big.cell_count();
+        assert!(n > 4_000_000_000, "{n} cells");
+        for cell in (n - 20_000..n).chain(0..20_000).step_by(7) {
+            let idx = big.cell_indices(cell);
+            let expected = [cell % 2001, (cell / 2001) % 2001, cell / (2001 * 2001)];
+            assert_eq!(idx, expected, "cell {cell}");
+        }
     }
 
     #[test]

@@ -190,15 +190,23 @@ impl ShapeFunction {
             ShapeFunction::Classic => 1,
             _ => usize::from(!included[0]).min(CANDIDATES.len() - width),
         };
+        debug_assert!(first <= 1);
+        // first is 0 or 1: each lane picks its candidate or the next by mask. Loading
+        // `s[first + k]` instead reads a vector just stored at an offset the store cannot
+        // forward, which stalled the shape pass (28% of its time in 2D).
+        let next = first == 1;
+        let shifted = |v: [f64; 4]| [v[1], v[2], v[3], 0.0];
+        let (s_next, ds_next) = (shifted(s), shifted(ds));
         let mut window = AxisWindow {
             start: first as isize - 1,
             ..AxisWindow::default()
         };
         for k in 0..width {
-            window.s[k] = s[first + k];
-            window.ds[k] = ds[first + k];
-            window.included |= u8::from(included[first + k]) << k;
+            window.s[k] = pick(next, s_next[k], s[k]);
+            window.ds[k] = pick(next, ds_next[k], ds[k]);
         }
+        let bits = (0..4).fold(0u8, |bits, k| bits | (u8::from(included[k]) << k));
+        window.included = (bits >> first) & ((1u8 << width) - 1);
         window
     }
 

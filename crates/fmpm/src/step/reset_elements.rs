@@ -43,6 +43,15 @@ pub fn reset_elements<D: Dim>(
     let axisymmetric = method.analysis.is_axisymmetric();
     // Tartan GIMP needs a particle to fit its new cell and its neighbours (CPDI does not).
     let check_fit = grid.is_tartan() && method.shape == ShapeFunction::UGimp;
+    // The regular grid's lookup inlined: through `cell_of` it stayed a call per particle.
+    let tartan = grid.is_tartan();
+    let cell_of = |x: &D::Vector| {
+        if tartan {
+            grid.cell_of(x)
+        } else {
+            grid.regular_cell_of(x)
+        }
+    };
     // New cells in parallel; particles that left (or, on a tartan grid, no longer fit their new
     // cell) keep their old cell and are handled below, in particle order.
     let events: Vec<(usize, Option<u32>)> = particles
@@ -53,10 +62,7 @@ pub fn reset_elements<D: Dim>(
         .enumerate()
         .with_min_len(1024)
         .filter_map(|(p, ((cell, x), half))| {
-            match grid
-                .cell_of(x)
-                .filter(|c| !grid.is_edge_cell(c) && !(axisymmetric && x[0] <= 0.0))
-            {
+            match cell_of(x).filter(|c| !grid.is_edge_cell(c) && !(axisymmetric && x[0] <= 0.0)) {
                 Some(c) => {
                     let new = grid.cell_number(&c) as u32;
                     if check_fit && new != *cell && !grid.particle_fits(&c, half) {

@@ -298,7 +298,7 @@ impl<D: Dim> RegularGrid<D> {
     ///
     /// Each index is the quotient by the axis's cell stride, taken as (rest + ½)·(1/stride)
     /// truncated: that product lies at least ½/stride from an integer, far beyond its rounding
-    /// error for any cell number below 2^40, so it is exact, and it spares the step two or
+    /// error for any cell number below 2^50, so it is exact, and it spares the step two or
     /// three integer divisions per particle (the scatter plan decodes every particle's cell
     /// every step).
     #[inline]
@@ -499,18 +499,14 @@ mod tests {
 
     #[test]
     fn cell_numbers_decode_to_the_indices_they_were_made_of() {
-        // A 3D grid whose strides (1, 97, 97·89) are no powers of two, every cell, and the
-        // largest cells of a grid near the u32 limit: the reciprocal decode matches the integer
-        // division everywhere.
-        let g: RegularGrid<D3> = RegularGrid::new(&GridSpec::regular(
-            vec![
-                AxisSpec::with_cell_size(0.0, 95.0, 1.0),
-                AxisSpec::with_cell_size(0.0, 87.0, 1.0),
-                AxisSpec::with_cell_size(0.0, 11.0, 1.0),
-            ],
-            1.0,
-        ))
-        .unwrap();
+        // Every cell of a 3D grid whose strides (1, 97, 97·89) are no powers of two, and the
+        // first and last cells of one just past the u32 range: the reciprocal decode matches
+        // the integer division everywhere. Unit cells, `n` per axis before the border ring.
+        let unit_grid = |n: [usize; 3]| -> RegularGrid<D3> {
+            let axes = n.map(|n| AxisSpec::with_cell_size(0.0, n as f64, 1.0));
+            RegularGrid::new(&GridSpec::regular(axes.to_vec(), 1.0)).unwrap()
+        };
+        let g = unit_grid([95, 87, 11]);
         assert_eq!(g.cells, [97, 89, 13]);
         for cell in 0..g.cell_count() {
             let idx = g.cell_indices(cell);
@@ -518,15 +514,7 @@ mod tests {
             assert_eq!(idx, expected, "cell {cell}");
             assert_eq!(g.cell_number(&idx), cell);
         }
-        let big: RegularGrid<D3> = RegularGrid::new(&GridSpec::regular(
-            vec![
-                AxisSpec::with_cell_size(0.0, 1999.0, 1.0),
-                AxisSpec::with_cell_size(0.0, 1999.0, 1.0),
-                AxisSpec::with_cell_size(0.0, 1071.0, 1.0),
-            ],
-            1.0,
-        ))
-        .unwrap();
+        let big = unit_grid([1999, 1999, 1071]);
         let n = big.cell_count();
         assert!(n > 4_000_000_000, "{n} cells");
         for cell in (n - 20_000..n).chain(0..20_000).step_by(7) {

@@ -192,8 +192,8 @@ impl ShapeFunction {
         };
         debug_assert!(first <= 1);
         // first is 0 or 1: each lane picks its candidate or the next by mask. Loading
-        // `s[first + k]` instead reads a vector just stored at an offset the store cannot
-        // forward, which stalled the shape pass (28% of its time in 2D).
+        // `s[first + k]` instead read back a vector just stored, at an offset known only at
+        // run time (perf put 28% of the shape pass's samples there; Initialize −4% in 2D).
         let next = first == 1;
         let shifted = |v: [f64; 4]| [v[1], v[2], v[3], 0.0];
         let (s_next, ds_next) = (shifted(s), shifted(ds));

@@ -81,7 +81,7 @@ impl ScatterPlan {
         self.tiles_per_axis = per_axis;
         // Key = colour · (tiles per colour) + tile index within the colour, so that sorting by
         // key groups by colour, then by tile.
-        let half: Vec<usize> = (0..D::N).map(|a| per_axis[a].div_ceil(2)).collect();
+        let half = per_axis.map(|n| n.div_ceil(2));
         let per_colour: usize = half.iter().product();
         let keys = colours * per_colour;
         let same_count = self.key.len() == cells.len();

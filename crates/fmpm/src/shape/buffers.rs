@@ -386,40 +386,27 @@ impl Separable {
 
     #[inline(always)]
     fn visit_window<D: Dim, const W: usize>(&self, p: usize, mut f: impl FnMut(NodeShape<D>)) {
-        let width = W;
-        let mask = self.included[p];
-        let rows = &self.rows[p * D::N..(p + 1) * D::N];
-        let base = self.base[p] as usize;
-        let (x_row, y_row) = (&rows[0], &rows[1]);
-        let (y_lines, z_lines) = self.line_ranges::<D>(p);
-        for iz in z_lines {
-            // In 2D s_z = 1 and ds_z = 0, so the products below are exact copies of s_y, ds_y.
-            let (sz, dsz) = if D::N == 3 {
-                (rows[2 % D::N].s[iz], rows[2 % D::N].ds[iz])
-            } else {
-                (1.0, 0.0)
-            };
-            let plane = base + iz * self.node_stride[2];
-            for iy in y_lines.clone() {
-                let (sy, dsy) = (y_row.s[iy], y_row.ds[iy]);
-                let (syz, dsy_sz, sy_dsz) = (sy * sz, dsy * sz, sy * dsz);
-                let line = plane + iy * self.node_stride[1];
-                for ix in 0..width {
-                    let (sx, dsx) = (x_row.s[ix], x_row.ds[ix]);
-                    let mut g = D::Vector::default();
-                    g[0] = dsx * syz;
-                    g[1] = sx * dsy_sz;
-                    if D::N == 3 {
-                        g[2 % D::N] = sx * sy_dsz;
-                    }
-                    f(NodeShape {
-                        node: line + ix,
-                        s: sx * syz,
-                        g,
-                        hoop: 0.0,
-                        included: (mask[0] >> ix) & 1 != 0,
-                    });
+        let lines = Lines::<D> {
+            separable: self,
+            _dim: std::marker::PhantomData,
+        };
+        // In 2D s_y ds_z = 0, so the products below are those of the planar G.
+        for line in lines.of(p) {
+            for ix in 0..W {
+                let (sx, dsx) = (line.s[ix], line.ds[ix]);
+                let mut g = D::Vector::default();
+                g[0] = dsx * line.syz;
+                g[1] = sx * line.dsy_sz;
+                if D::N == 3 {
+                    g[2 % D::N] = sx * line.sy_dsz;
                 }
+                f(NodeShape {
+                    node: line.first + ix,
+                    s: sx * line.syz,
+                    g,
+                    hoop: 0.0,
+                    included: (line.x_mask >> ix) & 1 != 0,
+                });
             }
         }
     }

@@ -9,7 +9,7 @@
 //!
 //! Bardenhagen & Kober, CMES 5, 477–496 (2004) for the GIMP averaging; `nairnmpm-behaviour.md` §4.
 
-use super::{select, sign};
+use super::lanes::{select, sign, Lanes};
 
 /// (s, ds/dt), or `None` outside the support.
 #[cfg(test)]
@@ -21,25 +21,36 @@ pub fn weight(t: f64, ell: f64) -> Option<(f64, f64)> {
 /// (s, ds/dt, included), zero outside the support, selected without branches (see
 /// [`super::ugimp::weight_or_zero`]).
 #[inline(always)]
-pub fn weight_or_zero(t: f64, ell: f64, inv_ell: f64) -> (f64, f64, bool) {
+pub fn weight_or_zero<L: Lanes>(t: L, ell: L, inv_ell: L) -> (L, L, L::Mask) {
+    let c = L::splat;
     let x = t.abs();
-    let r48 = inv_ell / 48.0;
-    let centre = ((9.0 - ell * ell - 3.0 * x * x) / 12.0, -x * 0.5);
-    let a = x - 1.0;
+    let r48 = inv_ell / c(48.0);
+    let centre = ((c(9.0) - ell * ell - c(3.0) * x * x) / c(12.0), -x * c(0.5));
+    let a = x - c(1.0);
     let near = (
-        (ell * ell * (9.0 * a - ell) + 3.0 * a * a * a + 3.0 * ell * (15.0 - x * (6.0 + x))) * r48,
-        3.0 * (3.0 * ell * ell + 3.0 * a * a - 2.0 * ell * (3.0 + x)) * r48,
+        (ell * ell * (c(9.0) * a - ell)
+            + c(3.0) * a * a * a
+            + c(3.0) * ell * (c(15.0) - x * (c(6.0) + x)))
+            * r48,
+        c(3.0) * (c(3.0) * ell * ell + c(3.0) * a * a - c(2.0) * ell * (c(3.0) + x)) * r48,
     );
-    let a = x - 3.0;
-    let far = ((ell * ell + 3.0 * a * a) / 24.0, (x - 3.0) * 0.25);
-    let a = 3.0 + ell - x;
-    let edge = (a * a * a * r48, -3.0 * a * a * r48);
+    let a = x - c(3.0);
+    let far = (
+        (ell * ell + c(3.0) * a * a) / c(24.0),
+        (x - c(3.0)) * c(0.25),
+    );
+    let a = c(3.0) + ell - x;
+    let edge = (a * a * a * r48, -c(3.0) * a * a * r48);
     let piece = select(
-        x < 1.0 - ell,
+        x.lt(c(1.0) - ell),
         centre,
-        select(x < 1.0 + ell, near, select(x <= 3.0 - ell, far, edge)),
+        select(
+            x.lt(c(1.0) + ell),
+            near,
+            select(x.le(c(3.0) - ell), far, edge),
+        ),
     );
-    let included = x < 3.0 + ell;
-    let (s, dsdx) = select(included, piece, (0.0, 0.0));
+    let included = x.lt(c(3.0) + ell);
+    let (s, dsdx) = select(included, piece, (c(0.0), c(0.0)));
     (s, sign(t) * dsdx, included)
 }

@@ -8,7 +8,7 @@
 //! method", IJNME 76, 922–948 (2008); `nairnmpm-behaviour.md` §4.
 
 /// (s, ds/dt), or `None` outside the support.
-use super::select;
+use super::lanes::{select, Lanes};
 
 #[inline(always)]
 pub fn weight(t: f64) -> Option<(f64, f64)> {
@@ -19,16 +19,21 @@ pub fn weight(t: f64) -> Option<(f64, f64)> {
 /// (s, ds/dt, included), zero outside the support, selected without branches (see
 /// [`super::ugimp::weight_or_zero`]).
 #[inline(always)]
-pub fn weight_or_zero(t: f64) -> (f64, f64, bool) {
+pub fn weight_or_zero<L: Lanes>(t: L) -> (L, L, L::Mask) {
+    let c = L::splat;
     let x = t.abs();
-    let inner = ((3.0 - t * t) * 0.25, -t * 0.5);
-    let outer_s = (3.0 - x) * (3.0 - x) * 0.125;
+    let inner = ((c(3.0) - t * t) * c(0.25), -t * c(0.5));
+    let outer_s = (c(3.0) - x) * (c(3.0) - x) * c(0.125);
     let outer = select(
-        t > 0.0,
-        (outer_s, (t - 3.0) * 0.25),
-        (outer_s, (t + 3.0) * 0.25),
+        t.gt(c(0.0)),
+        (outer_s, (t - c(3.0)) * c(0.25)),
+        (outer_s, (t + c(3.0)) * c(0.25)),
     );
-    let included = x < 3.0;
-    let (s, ds) = select(included, select(x <= 1.0, inner, outer), (0.0, 0.0));
+    let included = x.lt(c(3.0));
+    let (s, ds) = select(
+        included,
+        select(x.le(c(1.0)), inner, outer),
+        (c(0.0), c(0.0)),
+    );
     (s, ds, included)
 }

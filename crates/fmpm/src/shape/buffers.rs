@@ -19,9 +19,10 @@
 //! so a stage forms its per-particle factors once per line and spends two multiply-adds per
 //! component and node instead of D + 1 (35% off the 3D force scatter).
 
+use super::lanes::{F64x8, Lanes};
 use super::{
-    axisymmetric, cpdi, natural_coordinates, particle_shape, DomainLeftGrid, DomainNodeOutside,
-    ParticleDomain, ShapeOptions,
+    axisymmetric, cpdi, natural_coordinates, natural_coordinates_batch, particle_shape,
+    DomainLeftGrid, DomainNodeOutside, ParticleDomain, ShapeOptions, BATCH,
 };
 use crate::dim::Dim;
 use crate::grid::RegularGrid;
@@ -49,12 +50,26 @@ pub struct NodeShape<D: Dim> {
 
 /// The 1D weights of one particle along one axis (separable layout): s and ds/dx of the
 /// window's nodes in node order, zero where a node is excluded or beyond the width.
+///
+/// One cache line each (64 bytes, aligned): a stage reading a particle's row touches one line
+/// per axis, and the batched fill stores a row with one vector store.
 #[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
 pub struct AxisRow {
     /// s_a of each included node.
     pub s: [f64; 4],
     /// ds_a/dx_a of each included node (length⁻¹).
     pub ds: [f64; 4],
+}
+
+impl AxisRow {
+    /// The row as eight values, s then ds.
+    #[inline(always)]
+    fn lanes_mut(&mut self) -> &mut [f64; 8] {
+        // SAFETY: `AxisRow` is `repr(C)` of two `[f64; 4]`, 64 bytes without padding (its
+        // alignment is 64, a multiple of f64's): the same memory as `[f64; 8]`.
+        unsafe { &mut *(self as *mut AxisRow).cast::<[f64; 8]>() }
+    }
 }
 
 /// One x line of a particle's separable window: node `first + k` (k < `width`) has
@@ -419,8 +434,9 @@ impl Separable {
         self.base.par_iter().copied().max().unwrap_or(0) as usize + reach
     }
 
-    /// Fills the windows of every particle; each family gets its own copy of the loop, with
-    /// the weight function inlined.
+    /// Fills the windows of every particle; each family gets its own copy of the loops, with
+    /// the weight function inlined (`family` returns a constant, so that its closure type,
+    /// and with it the copy, differs per family).
     fn compute<D: Dim>(
         &mut self,
         family: ShapeFunction,
@@ -430,44 +446,120 @@ impl Separable {
         use ShapeFunction as F;
         let (g, pts) = (grid, particles);
         match family {
-            F::Classic => self.fill(g, pts, |xi, ell| F::Classic.windows(D::N, xi, ell)),
-            F::UGimp => self.fill(g, pts, |xi, ell| F::UGimp.windows(D::N, xi, ell)),
-            F::B2Spline => self.fill(g, pts, |xi, ell| F::B2Spline.windows(D::N, xi, ell)),
-            F::B2Gimp => self.fill(g, pts, |xi, ell| F::B2Gimp.windows(D::N, xi, ell)),
+            F::Classic => self.fill(g, pts, || F::Classic),
+            F::UGimp => self.fill(g, pts, || F::UGimp),
+            F::B2Spline => self.fill(g, pts, || F::B2Spline),
+            F::B2Gimp => self.fill(g, pts, || F::B2Gimp),
             F::LCpdi | F::QCpdi | F::B2Cpdi => unreachable!("CPDI uses the listed layout"),
         }
     }
 
+    /// Fills the windows [`BATCH`] particles at a time ([`fill_batch`]); the last, shorter
+    /// group and any group with a particle outside the grid go particle by particle
+    /// ([`fill_one`], the same bits).
     #[inline(always)]
     fn fill<D: Dim>(
         &mut self,
         grid: &RegularGrid<D>,
         particles: &ParticleSet<D>,
-        windows: impl Fn(&[f64; 3], &[f64; 3]) -> [super::AxisWindow; 3] + Sync,
+        family: impl Fn() -> ShapeFunction + Sync,
     ) {
         let node_stride = self.node_stride;
         self.base
-            .par_iter_mut()
-            .zip(self.included.par_iter_mut())
-            .zip(self.rows.par_chunks_mut(D::N))
+            .par_chunks_mut(BATCH)
+            .zip(self.included.par_chunks_mut(BATCH))
+            .zip(self.rows.par_chunks_mut(BATCH * D::N))
             .enumerate()
-            .with_min_len(512)
-            .for_each(|(p, ((base, included), rows))| {
-                let (idx, xi, ell) = natural_coordinates(grid, &domain_of(particles, p));
-                let mut first = grid.node_number(&idx) as isize;
-                let windows = windows(&xi, &ell);
-                for (a, w) in windows.iter().enumerate().take(D::N) {
-                    let scale = 2.0 * grid.inv_h[a];
-                    rows[a] = AxisRow {
-                        s: w.s,
-                        ds: w.ds.map(|d| d * scale),
-                    };
-                    included[a] = w.included;
-                    first += w.start * node_stride[a] as isize;
+            .with_min_len(64)
+            .for_each(|(b, ((base, included), rows))| {
+                let first = b * BATCH;
+                let out = (&mut *base, &mut *included, &mut *rows);
+                if !fill_batch(family(), grid, particles, first, node_stride, out) {
+                    for (i, base) in base.iter_mut().enumerate() {
+                        let rows = &mut rows[i * D::N..(i + 1) * D::N];
+                        let (p, inc) = (first + i, &mut included[i]);
+                        *base = fill_one(family(), grid, particles, p, node_stride, inc, rows);
+                    }
                 }
-                *base = first as u32;
             });
     }
+}
+
+/// Particle `p`'s window: returns its first node, sets its inclusion masks and axis rows.
+#[inline(always)]
+fn fill_one<D: Dim>(
+    family: ShapeFunction,
+    grid: &RegularGrid<D>,
+    particles: &ParticleSet<D>,
+    p: usize,
+    node_stride: [usize; 3],
+    included: &mut [u8; 4],
+    rows: &mut [AxisRow],
+) -> u32 {
+    let (idx, xi, ell) = natural_coordinates(grid, &domain_of(particles, p));
+    let mut first = grid.node_number(&idx) as isize;
+    let windows = family.windows(D::N, &xi, &ell);
+    for (a, w) in windows.iter().enumerate().take(D::N) {
+        let scale = 2.0 * grid.inv_h[a];
+        rows[a] = AxisRow {
+            s: w.s,
+            ds: w.ds.map(|d| d * scale),
+        };
+        included[a] = w.included;
+        first += w.start * node_stride[a] as isize;
+    }
+    first as u32
+}
+
+/// A group's first nodes, inclusion masks and axis rows.
+type GroupOut<'a> = (&'a mut [u32], &'a mut [[u8; 4]], &'a mut [AxisRow]);
+
+/// The windows of the [`BATCH`] particles from `first` on, one per lane, with the arithmetic
+/// of [`fill_one`] (the same bits); false, writing nothing, when the group is shorter or one
+/// of its particles lies outside the grid.
+#[inline(always)]
+fn fill_batch<D: Dim>(
+    family: ShapeFunction,
+    grid: &RegularGrid<D>,
+    particles: &ParticleSet<D>,
+    first: usize,
+    node_stride: [usize; 3],
+    (base, included, rows): GroupOut<'_>,
+) -> bool {
+    if base.len() < BATCH {
+        return false;
+    }
+    let position = &particles.position[first..first + BATCH];
+    let half_size = &particles.half_size[first..first + BATCH];
+    let mut natural = [(F64x8::splat(0.0), F64x8::splat(0.0), F64x8::splat(0.0)); 3];
+    for (a, natural) in natural.iter_mut().enumerate().take(D::N) {
+        let x = F64x8::from_array(std::array::from_fn(|i| position[i][a]));
+        let half = F64x8::from_array(std::array::from_fn(|i| half_size[i][a]));
+        match natural_coordinates_batch(grid, a, x, half) {
+            Some(n) => *natural = n,
+            None => return false,
+        }
+    }
+    // Node numbers as floats: exact integers far below 2^53.
+    let mut node = F64x8::splat(0.0);
+    for (a, &(cell, xi, ell)) in natural.iter().enumerate().take(D::N) {
+        let window = family.window_batch(xi, ell);
+        let scale = F64x8::splat(2.0 * grid.inv_h[a]);
+        let start = F64x8::select(window.later, F64x8::splat(0.0), F64x8::splat(-1.0));
+        node = node + (cell + start) * F64x8::splat(node_stride[a] as f64);
+        let ds = window.ds;
+        let ds = [ds[0] * scale, ds[1] * scale, ds[2] * scale, ds[3] * scale];
+        let transposed = F64x8::transpose_rows(&window.s, &ds);
+        let particles = rows.chunks_exact_mut(D::N).zip(included.iter_mut());
+        for (i, (row, (rows, included))) in transposed.iter().zip(particles).enumerate() {
+            row.store(rows[a].lanes_mut());
+            included[a] = (window.included >> (4 * i)) as u8 & 0xF;
+        }
+    }
+    for (base, node) in base.iter_mut().zip(node.to_array()) {
+        *base = node as u32;
+    }
+    true
 }
 
 impl<D: Dim> Listed<D> {
@@ -603,6 +695,46 @@ pub(crate) mod tests {
                     assert!((x.g[d] - y.g[d]).abs() <= 1e-14 * (1.0 + y.g[d].abs()));
                 }
             }
+        }
+    }
+
+    /// The batched fill gives every particle the bits of the per-particle fill: 43 particles
+    /// (five full groups and a short one), one group holding a particle outside the grid (its
+    /// cell then comes from the cell number).
+    fn check_batches<D: Dim>(family: ShapeFunction) {
+        let (grid, mut pts) = scattered_particles::<D>(43);
+        pts.position[13][0] = grid.max[0] + 0.25 * grid.h[0];
+        let mut shapes = ShapeBuffers::new(family, &grid, pts.len(), false);
+        shapes.compute(family.into(), &grid, &pts).unwrap();
+        let sep = shapes.separable.as_ref().unwrap();
+        for p in 0..pts.len() {
+            let (mut included, mut rows) = ([0u8; 4], [AxisRow::default(); 3]);
+            let rows = &mut rows[..D::N];
+            let base = fill_one(family, &grid, &pts, p, sep.node_stride, &mut included, rows);
+            assert_eq!(sep.base[p], base, "{family:?} particle {p}");
+            assert_eq!(sep.included[p], included, "{family:?} particle {p}");
+            for (a, row) in rows.iter().enumerate() {
+                let got = &sep.rows[p * D::N + a];
+                let bits = |v: &[f64; 4]| v.map(f64::to_bits);
+                assert_eq!(
+                    bits(&got.s),
+                    bits(&row.s),
+                    "{family:?} particle {p} axis {a}"
+                );
+                assert_eq!(
+                    bits(&got.ds),
+                    bits(&row.ds),
+                    "{family:?} particle {p} axis {a}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn batched_windows_match_the_per_particle_ones_bit_for_bit() {
+        for family in crate::shape::TENSOR_FAMILIES {
+            check_batches::<D2>(family);
+            check_batches::<D3>(family);
         }
     }
 

@@ -4,8 +4,11 @@
 //! included (even with S = 0). Sulsky, Chen & Schreyer, CMAME 118, 179–196 (1994);
 //! `nairnmpm-behaviour.md` §4.
 
-/// (s, ds/dξ) for the node at natural coordinate `node` (±1).
+use super::lanes::Lanes;
+
+/// (s, ds/dξ) for the node at natural coordinate `node` (±1), of one particle or eight.
 #[inline(always)]
-pub fn weight(xi: f64, node: f64) -> (f64, f64) {
-    (0.5 * (1.0 + node * xi), 0.5 * node)
+pub fn weight<L: Lanes>(xi: L, node: L) -> (L, L) {
+    let c = L::splat;
+    (c(0.5) * (c(1.0) + node * xi), c(0.5) * node)
 }

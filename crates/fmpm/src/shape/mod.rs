@@ -22,6 +22,7 @@ mod b2spline;
 mod buffers;
 mod classic;
 pub mod cpdi;
+mod lanes;
 mod lcpdi;
 mod qcpdi;
 pub mod tartan_gimp;
@@ -30,6 +31,7 @@ mod ugimp;
 use crate::dim::Dim;
 use crate::grid::RegularGrid;
 use crate::model::ShapeFunction;
+use lanes::{F64x8, Lanes, Mask8};
 
 #[cfg(test)]
 pub(crate) use buffers::tests::scattered_particles;
@@ -184,39 +186,62 @@ impl ShapeFunction {
     #[inline(always)]
     fn window_of(self, s: [f64; 4], ds: [f64; 4], included: [bool; 4]) -> AxisWindow {
         let width = self.nodes_per_axis();
-        // The window opens at the node before the cell when that node is included (Classic
-        // only has the cell's own two), and never runs past the fourth candidate.
-        let first = match self {
-            ShapeFunction::Classic => 1,
-            _ => usize::from(!included[0]).min(CANDIDATES.len() - width),
-        };
-        debug_assert!(first <= 1);
-        // first is 0 or 1: each lane picks its candidate or the next by mask. Loading
-        // `s[first + k]` instead read back a vector just stored, at an offset known only at
-        // run time (perf put 28% of the shape pass's samples there; Initialize −4% in 2D).
-        let next = first == 1;
-        let shifted = |v: [f64; 4]| [v[1], v[2], v[3], 0.0];
-        let (s_next, ds_next) = (shifted(s), shifted(ds));
-        let mut window = AxisWindow {
-            start: first as isize - 1,
-            ..AxisWindow::default()
-        };
-        for k in 0..width {
-            window.s[k] = pick(next, s_next[k], s[k]);
-            window.ds[k] = pick(next, ds_next[k], ds[k]);
-        }
+        let next = self.window_starts_later::<f64>(included[0]);
+        let (s, ds) = self.window_lanes(next, s, ds);
         let bits = (0..4).fold(0u8, |bits, k| bits | (u8::from(included[k]) << k));
-        window.included = (bits >> first) & ((1u8 << width) - 1);
-        window
+        AxisWindow {
+            start: isize::from(next) - 1,
+            s,
+            ds,
+            included: (bits >> u8::from(next)) & ((1u8 << width) - 1),
+        }
     }
 
-    /// (s, ds/dξ_p, included) of the candidate node at natural coordinate `node`.
+    /// Where a window starts later: the window opens at the node before the cell (candidate
+    /// 0) when that node is included, else at the cell's lower node (Classic always has the
+    /// cell's own two; four-node windows hold every candidate).
     #[inline(always)]
-    fn candidate_weight(self, xi: f64, node: f64, ell: f64, inv_ell: f64) -> (f64, f64, bool) {
+    fn window_starts_later<L: Lanes>(self, first_included: L::Mask) -> L::Mask {
+        match (self, self.nodes_per_axis()) {
+            (ShapeFunction::Classic, _) => L::ALL,
+            (_, 4) => !L::ALL,
+            _ => !first_included,
+        }
+    }
+
+    /// s and ds of the window's nodes from those of the four candidates: each lane picks its
+    /// candidate or, where the window starts later, the next one, by mask (loading
+    /// `s[first + k]` instead read back a vector just stored at an offset known only at run
+    /// time: perf put 28% of the shape pass's samples there). Zero beyond the window's width.
+    #[inline(always)]
+    fn window_lanes<L: Lanes>(self, later: L::Mask, s: [L; 4], ds: [L; 4]) -> ([L; 4], [L; 4]) {
+        let width = self.nodes_per_axis();
+        let zero = L::splat(0.0);
+        let pick = |v: [L; 4]| {
+            let next = [v[1], v[2], v[3], zero];
+            let lane = |k: usize| {
+                if k < width {
+                    L::select(later, next[k], v[k])
+                } else {
+                    zero
+                }
+            };
+            // Written out: `array::map`/`from_fn` over vectors stayed calls in 3D, returning
+            // through memcpy.
+            [lane(0), lane(1), lane(2), lane(3)]
+        };
+        (pick(s), pick(ds))
+    }
+
+    /// (s, ds/dξ_p, included) of the candidate node at natural coordinate `node`, for one
+    /// particle or eight ([`Lanes`]).
+    #[inline(always)]
+    fn candidate_weight<L: Lanes>(self, xi: L, node: f64, ell: L, inv_ell: L) -> (L, L, L::Mask) {
+        let node = L::splat(node);
         match self {
             ShapeFunction::Classic => {
                 let (s, ds) = classic::weight(xi, node);
-                (s, ds, true)
+                (s, ds, L::ALL)
             }
             ShapeFunction::UGimp => ugimp::weight_or_zero(xi - node, ell, inv_ell),
             ShapeFunction::B2Spline => b2spline::weight_or_zero(xi - node),
@@ -226,7 +251,50 @@ impl ShapeFunction {
             }
         }
     }
+
+    /// The windows of [`BATCH`] particles along one axis from their natural coordinates and
+    /// half-widths, one particle per lane, with the arithmetic of [`windows`](Self::windows).
+    #[inline(always)]
+    pub(crate) fn window_batch(self, xi: F64x8, ell: F64x8) -> WindowBatch {
+        let inv_ell = F64x8::splat(1.0) / ell;
+        let weight = |k: usize| self.candidate_weight(xi, CANDIDATES[k].0, ell, inv_ell);
+        let weights = [weight(0), weight(1), weight(2), weight(3)];
+        let later = self.window_starts_later::<F64x8>(weights[0].2);
+        let s = [weights[0].0, weights[1].0, weights[2].0, weights[3].0];
+        let ds = [weights[0].1, weights[1].1, weights[2].1, weights[3].1];
+        let (s, ds) = self.window_lanes(later, s, ds);
+        // Candidate k's inclusion as bit k of each lane's nibble, shifted down by one where the
+        // window starts later.
+        let candidates = (0..4).fold(0u32, |bits, k| bits | (weights[k].2.nibbles() << k));
+        let shift = later.nibbles() * 0xF;
+        let width_bits = 0x1111_1111 * ((1u32 << self.nodes_per_axis()) - 1);
+        let shifted = (candidates >> 1) & 0x7777_7777;
+        let included = ((shifted & shift) | (candidates & !shift)) & width_bits;
+        WindowBatch {
+            later,
+            s,
+            ds,
+            included,
+        }
+    }
 }
+
+/// The windows of [`BATCH`] particles along one axis ([`ShapeFunction::window_batch`]).
+#[derive(Clone, Copy)]
+pub(crate) struct WindowBatch {
+    /// Lanes whose window starts at the cell's lower node (offset 0), the others one node
+    /// before it (offset −1).
+    pub later: Mask8,
+    /// s of window node k, per lane (0 where excluded).
+    pub s: [F64x8; 4],
+    /// ds/dξ_p of window node k, per lane (natural units; 0 where excluded).
+    pub ds: [F64x8; 4],
+    /// Nibble i: bit k set when window node k of lane i is included.
+    pub included: u32,
+}
+
+/// Particles whose windows one batch computes, one per lane of [`F64x8`].
+pub(crate) const BATCH: usize = 8;
 
 /// 1D weights of one particle along one axis over a fixed-width window of nodes.
 #[derive(Debug, Clone, Copy, Default)]
@@ -349,6 +417,34 @@ pub(crate) fn natural_coordinates<D: Dim>(
     (idx, xi, ell)
 }
 
+/// [`natural_coordinates`] of [`BATCH`] particles along axis `a`, from their coordinates `x`
+/// and half-sizes `half` along it: (cell index as a float, ξ, ℓ) per lane, with the same
+/// arithmetic; `None` when any of them lies outside the grid (the per-particle form then takes
+/// the cell from the particle's cell number).
+#[inline(always)]
+pub(crate) fn natural_coordinates_batch<D: Dim>(
+    grid: &RegularGrid<D>,
+    a: usize,
+    x: F64x8,
+    half: F64x8,
+) -> Option<(F64x8, F64x8, F64x8)> {
+    let c = F64x8::splat;
+    let (min, h, inv_h) = (c(grid.min[a]), c(grid.h[a]), c(grid.inv_h[a]));
+    let u = (x - min) / h;
+    let inside = c(0.0).le(u) & !x.gt(c(grid.max[a]));
+    if !inside.all() {
+        return None;
+    }
+    // min(trunc(u), cells − 1) as a float is the index `regular_cell_of` converts to an integer
+    // (u ≥ 0 and not NaN here).
+    let cell = u.trunc().min(c((grid.cells[a] - 1) as f64));
+    let lo = min + cell * h;
+    let hi = min + (cell + c(1.0)) * h;
+    let xi = (c(2.0) * x - lo - hi) * inv_h;
+    let ell = c(2.0) * half * inv_h;
+    Some((cell, xi, ell))
+}
+
 /// S_ip = Π_a s_a and G_ip,a = (ds_a/dξ)·scale_a·Π_{b≠a} s_b over the included nodes of every
 /// axis (x fastest); `scale` is dξ/dx per axis. Returns the node count.
 #[inline(always)]
@@ -397,26 +493,6 @@ fn tensor_product<D: Dim>(
         }
     }
     k
-}
-
-/// sign(t) as NairnMPM uses it: +1 for t > 0, −1 otherwise.
-#[inline(always)]
-fn sign(t: f64) -> f64 {
-    pick(t > 0.0, 1.0, -1.0)
-}
-
-/// `a` when `c`, else `b`, by bit masks: the compiler turns a plain `if` on floats into a
-/// branch, which the piece boundaries that particles sit on would make mispredict.
-#[inline(always)]
-fn pick(c: bool, a: f64, b: f64) -> f64 {
-    let mask = 0u64.wrapping_sub(u64::from(c));
-    f64::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
-}
-
-/// [`pick`] for two already evaluated pieces (s, ds) of a weight function.
-#[inline(always)]
-fn select(c: bool, a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
-    (pick(c, a.0, b.0), pick(c, a.1, b.1))
 }
 
 #[cfg(test)]

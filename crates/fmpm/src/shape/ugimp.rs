@@ -9,7 +9,7 @@
 //! Bardenhagen & Kober, "The generalized interpolation material point method", CMES 5,
 //! 477–496 (2004); `nairnmpm-behaviour.md` §4.
 
-use super::{select, sign};
+use super::lanes::{select, sign, Lanes};
 
 /// (s, ds/dt), or `None` when the node is outside the support (the tests' reference form).
 #[cfg(test)]
@@ -18,21 +18,25 @@ pub fn weight(t: f64, ell: f64) -> Option<(f64, f64)> {
     included.then_some((s, ds))
 }
 
-/// (s, ds/dt, included), zero outside the support. Every piece is evaluated and the right one
-/// selected without branches: particles placed n per cell sit exactly on the piece boundaries,
-/// where a branch would be mispredicted about half the time. `inv_ell` = 1/ℓ, so that the
-/// pieces need no division.
+/// (s, ds/dt, included), zero outside the support, for one particle or eight at once
+/// ([`Lanes`]). Every piece is evaluated and the right one selected without branches:
+/// particles placed n per cell sit exactly on the piece boundaries, where a branch would be
+/// mispredicted about half the time. `inv_ell` = 1/ℓ, so that the pieces need no division.
 #[inline(always)]
-pub fn weight_or_zero(t: f64, ell: f64, inv_ell: f64) -> (f64, f64, bool) {
+pub fn weight_or_zero<L: Lanes>(t: L, ell: L, inv_ell: L) -> (L, L, L::Mask) {
+    let c = L::splat;
     let x = t.abs();
-    let quarter = 0.25 * inv_ell;
-    let inner = (((4.0 - ell) * ell - x * x) * quarter, -x * (0.5 * inv_ell));
-    let middle = ((2.0 - x) * 0.5, -0.5);
-    let a = (2.0 + ell - x) * quarter;
-    let outer = (2.0 * ell * a * a, -a);
-    let (s, dsdx) = select(x < ell, inner, select(x <= 2.0 - ell, middle, outer));
-    let included = x < 2.0 + ell;
-    let zero = (0.0, 0.0);
+    let quarter = c(0.25) * inv_ell;
+    let inner = (
+        ((c(4.0) - ell) * ell - x * x) * quarter,
+        -x * (c(0.5) * inv_ell),
+    );
+    let middle = ((c(2.0) - x) * c(0.5), c(-0.5));
+    let a = (c(2.0) + ell - x) * quarter;
+    let outer = (c(2.0) * ell * a * a, -a);
+    let (s, dsdx) = select(x.lt(ell), inner, select(x.le(c(2.0) - ell), middle, outer));
+    let included = x.lt(c(2.0) + ell);
+    let zero = (c(0.0), c(0.0));
     let (s, dsdx) = select(included, (s, dsdx), zero);
     (s, sign(t) * dsdx, included)
 }

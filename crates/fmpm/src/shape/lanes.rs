@@ -1,0 +1,534 @@
+//! Lane arithmetic for the 1D shape weights: one source serves one particle (`f64`) and eight
+//! particles at once ([`F64x8`]), so that the batched fill of the separable buffers gives
+//! bit for bit what the per-particle fill gives (the same IEEE operations in the same order,
+//! lane by lane).
+//!
+//! Why eight particles per vector: one particle's four candidate nodes along one axis fill
+//! half an AVX-512 register and leave the window selection, broadcasts and stores to scalar
+//! code; eight particles per lane make every step of the weights one full-width instruction.
+//! On machines built with AVX-512 ([`F64x8`] below) the lanes are `__m512d` registers; on
+//! others they are plain arrays that the compiler vectorizes as it can.
+
+use std::ops::{Add, BitAnd, Div, Mul, Neg, Not, Sub};
+
+/// The arithmetic the weight functions use, on one value (`f64`) or eight ([`F64x8`]).
+pub(crate) trait Lanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// Per-lane truth values (`bool` for one lane, a bit per lane for eight).
+    type Mask: Copy + BitAnd<Output = Self::Mask> + Not<Output = Self::Mask>;
+
+    /// Every lane set.
+    const ALL: Self::Mask;
+
+    /// `x` in every lane.
+    fn splat(x: f64) -> Self;
+    /// |x| per lane.
+    fn abs(self) -> Self;
+    /// self < other per lane (false where either is NaN).
+    fn lt(self, other: Self) -> Self::Mask;
+    /// self ≤ other per lane (false where either is NaN).
+    fn le(self, other: Self) -> Self::Mask;
+    /// self > other per lane (false where either is NaN).
+    fn gt(self, other: Self) -> Self::Mask;
+    /// `a` where `mask`, else `b`, without branches (particles placed n per cell sit exactly
+    /// on the weights' piece boundaries, where a branch would mispredict half the time).
+    fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+}
+
+/// [`Lanes::select`] for two already evaluated pieces (s, ds) of a weight function.
+#[inline(always)]
+pub(crate) fn select<L: Lanes>(mask: L::Mask, a: (L, L), b: (L, L)) -> (L, L) {
+    (L::select(mask, a.0, b.0), L::select(mask, a.1, b.1))
+}
+
+/// +1 where t > 0, else −1.
+#[inline(always)]
+pub(crate) fn sign<L: Lanes>(t: L) -> L {
+    L::select(t.gt(L::splat(0.0)), L::splat(1.0), L::splat(-1.0))
+}
+
+impl Lanes for f64 {
+    type Mask = bool;
+    const ALL: bool = true;
+
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+
+    #[inline(always)]
+    fn le(self, other: Self) -> bool {
+        self <= other
+    }
+
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+
+    /// By bit masks: the compiler turns a plain `if` on floats into a branch.
+    #[inline(always)]
+    fn select(mask: bool, a: f64, b: f64) -> f64 {
+        let bits = 0u64.wrapping_sub(u64::from(mask));
+        f64::from_bits((a.to_bits() & bits) | (b.to_bits() & !bits))
+    }
+}
+
+/// One bit per lane of [`F64x8`], bit i for lane i.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Mask8(pub u8);
+
+impl BitAnd for Mask8 {
+    type Output = Mask8;
+    #[inline(always)]
+    fn bitand(self, other: Mask8) -> Mask8 {
+        Mask8(self.0 & other.0)
+    }
+}
+
+impl Not for Mask8 {
+    type Output = Mask8;
+    #[inline(always)]
+    fn not(self) -> Mask8 {
+        Mask8(!self.0)
+    }
+}
+
+impl Mask8 {
+    /// True when every lane is set.
+    #[inline(always)]
+    pub fn all(self) -> bool {
+        self.0 == u8::MAX
+    }
+
+    /// The lanes' bits spread to the low bit of eight nibbles (lane i to bit 4i), for packing
+    /// the per-lane masks of several candidates into one nibble per lane.
+    #[inline(always)]
+    pub fn nibbles(self) -> u32 {
+        let mut x = u32::from(self.0);
+        x = (x | (x << 12)) & 0x000F_000F;
+        x = (x | (x << 6)) & 0x0303_0303;
+        (x | (x << 3)) & 0x1111_1111
+    }
+}
+
+pub(crate) use imp::F64x8;
+
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+mod imp {
+    //! Eight lanes in one AVX-512 register.
+    //!
+    //! SAFETY (every `unsafe` block below that calls an intrinsic): the `cfg` on this module
+    //! compiles it only where AVX-512F is enabled for the whole build, so the instructions
+    //! exist on every machine the binary is built for.
+
+    use super::{Lanes, Mask8};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    /// Eight f64 lanes.
+    #[derive(Clone, Copy)]
+    pub(crate) struct F64x8(__m512d);
+
+    impl F64x8 {
+        /// The lanes of `x`.
+        #[inline(always)]
+        pub fn from_array(x: [f64; 8]) -> Self {
+            // SAFETY: `x` is eight readable f64; the load needs no alignment.
+            F64x8(unsafe { _mm512_loadu_pd(x.as_ptr()) })
+        }
+
+        /// The lanes as an array.
+        #[inline(always)]
+        pub fn to_array(self) -> [f64; 8] {
+            let mut out = [0.0; 8];
+            // SAFETY: `out` is eight writable f64; the store needs no alignment.
+            unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) };
+            out
+        }
+
+        /// Writes the lanes to `out`.
+        #[inline(always)]
+        pub fn store(self, out: &mut [f64; 8]) {
+            // SAFETY: `out` is eight writable f64; the store needs no alignment.
+            unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) };
+        }
+
+        /// Per lane, the value truncated toward zero.
+        #[inline(always)]
+        pub fn trunc(self) -> Self {
+            // SAFETY: see the module comment.
+            F64x8(unsafe {
+                _mm512_roundscale_pd::<{ _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC }>(self.0)
+            })
+        }
+
+        /// Per lane, the smaller of two values that are not NaN.
+        #[inline(always)]
+        pub fn min(self, other: Self) -> Self {
+            // SAFETY: see the module comment.
+            F64x8(unsafe { _mm512_min_pd(self.0, other.0) })
+        }
+
+        /// The four values of lane i in `s` and in `ds` as one vector per lane:
+        /// `out[i] = [s[0][i] … s[3][i], ds[0][i] … ds[3][i]]`, by register shuffles (two 4×8
+        /// transposes) instead of 64 scalar stores.
+        #[inline(always)]
+        pub fn transpose_rows(s: &[F64x8; 4], ds: &[F64x8; 4]) -> [F64x8; 8] {
+            // SAFETY: see the module comment.
+            unsafe { Self::transpose_rows_avx512(s, ds) }
+        }
+
+        /// [`transpose_rows`](Self::transpose_rows), on AVX-512.
+        #[inline(always)]
+        unsafe fn transpose_rows_avx512(s: &[F64x8; 4], ds: &[F64x8; 4]) -> [F64x8; 8] {
+            // unpacklo/hi pair neighbouring values within each 128-bit lane: lo(a, b) =
+            // [a0 b0 a2 b2 a4 b4 a6 b6], hi(a, b) = [a1 b1 a3 b3 …].
+            let pairs = |v: &[F64x8; 4]| unsafe {
+                [
+                    _mm512_unpacklo_pd(v[0].0, v[1].0),
+                    _mm512_unpackhi_pd(v[0].0, v[1].0),
+                    _mm512_unpacklo_pd(v[2].0, v[3].0),
+                    _mm512_unpackhi_pd(v[2].0, v[3].0),
+                ]
+            };
+            let (sp, dp) = (pairs(s), pairs(ds));
+            // From the pairs of lanes 2j (or 2j + 1): the four values of two lanes side by
+            // side, [lane 2j | lane 2j + 2] for j in {0, 2}.
+            let low = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0);
+            let high = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
+            let mut out = [F64x8(_mm512_setzero_pd()); 8];
+            for parity in 0..2 {
+                let (s01, s23, d01, d23) = (sp[parity], sp[2 + parity], dp[parity], dp[2 + parity]);
+                for (half, index) in [low, high].into_iter().enumerate() {
+                    let s_rows = _mm512_permutex2var_pd(s01, index, s23);
+                    let d_rows = _mm512_permutex2var_pd(d01, index, d23);
+                    // [s of lane a | ds of lane a] and the same for lane a + 2.
+                    let first = _mm512_shuffle_f64x2::<0b01_00_01_00>(s_rows, d_rows);
+                    let second = _mm512_shuffle_f64x2::<0b11_10_11_10>(s_rows, d_rows);
+                    let lane = 4 * half + parity;
+                    out[lane] = F64x8(first);
+                    out[lane + 2] = F64x8(second);
+                }
+            }
+            out
+        }
+    }
+
+    macro_rules! binary {
+        ($trait:ident, $method:ident, $intrinsic:ident) => {
+            impl $trait for F64x8 {
+                type Output = F64x8;
+                #[inline(always)]
+                fn $method(self, other: F64x8) -> F64x8 {
+                    // SAFETY: see the module comment.
+                    F64x8(unsafe { $intrinsic(self.0, other.0) })
+                }
+            }
+        };
+    }
+    binary!(Add, add, _mm512_add_pd);
+    binary!(Sub, sub, _mm512_sub_pd);
+    binary!(Mul, mul, _mm512_mul_pd);
+    binary!(Div, div, _mm512_div_pd);
+
+    impl Neg for F64x8 {
+        type Output = F64x8;
+        /// Flips the sign bit, as scalar negation does.
+        #[inline(always)]
+        fn neg(self) -> F64x8 {
+            // SAFETY: see the module comment.
+            F64x8(unsafe {
+                _mm512_castsi512_pd(_mm512_xor_si512(
+                    _mm512_castpd_si512(self.0),
+                    _mm512_set1_epi64(i64::MIN),
+                ))
+            })
+        }
+    }
+
+    impl Lanes for F64x8 {
+        type Mask = Mask8;
+        const ALL: Mask8 = Mask8(u8::MAX);
+
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            // SAFETY: see the module comment.
+            F64x8(unsafe { _mm512_set1_pd(x) })
+        }
+
+        #[inline(always)]
+        fn abs(self) -> Self {
+            // SAFETY: see the module comment.
+            F64x8(unsafe { _mm512_abs_pd(self.0) })
+        }
+
+        #[inline(always)]
+        fn lt(self, other: Self) -> Mask8 {
+            // SAFETY: see the module comment.
+            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, other.0) })
+        }
+
+        #[inline(always)]
+        fn le(self, other: Self) -> Mask8 {
+            // SAFETY: see the module comment.
+            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, other.0) })
+        }
+
+        #[inline(always)]
+        fn gt(self, other: Self) -> Mask8 {
+            // SAFETY: see the module comment.
+            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, other.0) })
+        }
+
+        #[inline(always)]
+        fn select(mask: Mask8, a: Self, b: Self) -> Self {
+            // blend(k, b, a) takes a where bit k is set.
+            // SAFETY: see the module comment.
+            F64x8(unsafe { _mm512_mask_blend_pd(mask.0, b.0, a.0) })
+        }
+    }
+}
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+mod imp {
+    //! Eight lanes as an array, lane by lane through the `f64` operations.
+    pub(crate) use super::portable::F64x8;
+}
+
+/// [`F64x8`] as a plain array: the form for machines without AVX-512, and the reference the
+/// tests hold the AVX-512 form to.
+#[cfg_attr(
+    all(target_arch = "x86_64", target_feature = "avx512f"),
+    allow(dead_code)
+)]
+pub(crate) mod portable {
+    use super::{Lanes, Mask8};
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    /// Eight f64 lanes.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub(crate) struct F64x8([f64; 8]);
+
+    impl F64x8 {
+        /// The lanes of `x`.
+        #[inline(always)]
+        pub fn from_array(x: [f64; 8]) -> Self {
+            F64x8(x)
+        }
+
+        /// The lanes as an array.
+        #[inline(always)]
+        pub fn to_array(self) -> [f64; 8] {
+            self.0
+        }
+
+        #[inline(always)]
+        fn map2(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+            F64x8(std::array::from_fn(|i| f(self.0[i], other.0[i])))
+        }
+
+        #[inline(always)]
+        fn mask(self, other: Self, f: impl Fn(f64, f64) -> bool) -> Mask8 {
+            Mask8((0..8).fold(0, |m, i| m | (u8::from(f(self.0[i], other.0[i])) << i)))
+        }
+
+        /// Writes the lanes to `out`.
+        #[inline(always)]
+        pub fn store(self, out: &mut [f64; 8]) {
+            *out = self.0;
+        }
+
+        /// Per lane, the value truncated toward zero.
+        #[inline(always)]
+        pub fn trunc(self) -> Self {
+            F64x8(self.0.map(f64::trunc))
+        }
+
+        /// Per lane, the smaller of two values that are not NaN.
+        #[inline(always)]
+        pub fn min(self, other: Self) -> Self {
+            self.map2(other, f64::min)
+        }
+
+        /// `out[i] = [s[0][i] … s[3][i], ds[0][i] … ds[3][i]]`.
+        #[inline(always)]
+        pub fn transpose_rows(s: &[F64x8; 4], ds: &[F64x8; 4]) -> [F64x8; 8] {
+            std::array::from_fn(|i| {
+                F64x8(std::array::from_fn(|k| {
+                    if k < 4 {
+                        s[k].0[i]
+                    } else {
+                        ds[k - 4].0[i]
+                    }
+                }))
+            })
+        }
+    }
+
+    impl Add for F64x8 {
+        type Output = F64x8;
+        #[inline(always)]
+        fn add(self, other: F64x8) -> F64x8 {
+            self.map2(other, |a, b| a + b)
+        }
+    }
+
+    impl Sub for F64x8 {
+        type Output = F64x8;
+        #[inline(always)]
+        fn sub(self, other: F64x8) -> F64x8 {
+            self.map2(other, |a, b| a - b)
+        }
+    }
+
+    impl Mul for F64x8 {
+        type Output = F64x8;
+        #[inline(always)]
+        fn mul(self, other: F64x8) -> F64x8 {
+            self.map2(other, |a, b| a * b)
+        }
+    }
+
+    impl Div for F64x8 {
+        type Output = F64x8;
+        #[inline(always)]
+        fn div(self, other: F64x8) -> F64x8 {
+            self.map2(other, |a, b| a / b)
+        }
+    }
+
+    impl Neg for F64x8 {
+        type Output = F64x8;
+        #[inline(always)]
+        fn neg(self) -> F64x8 {
+            F64x8(self.0.map(|x| -x))
+        }
+    }
+
+    impl Lanes for F64x8 {
+        type Mask = Mask8;
+        const ALL: Mask8 = Mask8(u8::MAX);
+
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            F64x8([x; 8])
+        }
+
+        #[inline(always)]
+        fn abs(self) -> Self {
+            F64x8(self.0.map(f64::abs))
+        }
+
+        #[inline(always)]
+        fn lt(self, other: Self) -> Mask8 {
+            self.mask(other, |a, b| a < b)
+        }
+
+        #[inline(always)]
+        fn le(self, other: Self) -> Mask8 {
+            self.mask(other, |a, b| a <= b)
+        }
+
+        #[inline(always)]
+        fn gt(self, other: Self) -> Mask8 {
+            self.mask(other, |a, b| a > b)
+        }
+
+        #[inline(always)]
+        fn select(mask: Mask8, a: Self, b: Self) -> Self {
+            F64x8(std::array::from_fn(|i| {
+                f64::select(mask.0 >> i & 1 != 0, a.0[i], b.0[i])
+            }))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lanes(seed: u64) -> [f64; 8] {
+        std::array::from_fn(|i| {
+            let k = (seed * 8 + i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11;
+            (k as f64 / (1u64 << 53) as f64 - 0.5) * 7.0
+        })
+    }
+
+    /// Every operation of an eight-lane form gives, lane by lane, the bits of the `f64`
+    /// operation (including ±0, exact ties and the transposed rows).
+    macro_rules! check_against_scalar {
+        ($F64x8:ty) => {{
+            type V = $F64x8;
+            let bits = |v: V| v.to_array().map(f64::to_bits);
+            for seed in 0..50 {
+                let (a, mut b) = (lanes(seed), lanes(seed + 1000));
+                b[0] = a[0];
+                b[1] = -0.0;
+                b[2] = a[2].trunc();
+                let (x, y) = (V::from_array(a), V::from_array(b));
+                let each =
+                    |f: fn(f64, f64) -> f64| std::array::from_fn(|i| f(a[i], b[i]).to_bits());
+                assert_eq!(bits(x + y), each(|p, q| p + q));
+                assert_eq!(bits(x - y), each(|p, q| p - q));
+                assert_eq!(bits(x * y), each(|p, q| p * q));
+                assert_eq!(bits(x / y), each(|p, q| p / q));
+                assert_eq!(bits(-x), a.map(|p| (-p).to_bits()));
+                assert_eq!(bits(y.abs()), b.map(|p| p.abs().to_bits()));
+                assert_eq!(bits(x.trunc()), a.map(|p| p.trunc().to_bits()));
+                assert_eq!(bits(x.min(y)), each(f64::min));
+                let mask = |f: fn(f64, f64) -> bool| {
+                    Mask8((0..8).fold(0, |m, i| m | (u8::from(f(a[i], b[i])) << i)))
+                };
+                assert_eq!(x.lt(y), mask(|p, q| p < q));
+                assert_eq!(x.le(y), mask(|p, q| p <= q));
+                assert_eq!(x.gt(y), mask(|p, q| p > q));
+                let m = x.lt(y);
+                assert_eq!(
+                    bits(V::select(m, x, y)),
+                    each(|p, q| if p < q { p } else { q })
+                );
+                let s = [0, 1, 2, 3].map(|k| V::from_array(lanes(seed + 10 * k)));
+                let ds = [0, 1, 2, 3].map(|k| V::from_array(lanes(seed + 10 * k + 5)));
+                let rows = V::transpose_rows(&s, &ds);
+                for (i, row) in rows.iter().enumerate() {
+                    let row = row.to_array();
+                    for k in 0..4 {
+                        assert_eq!(row[k], s[k].to_array()[i]);
+                        assert_eq!(row[4 + k], ds[k].to_array()[i]);
+                    }
+                }
+            }
+        }};
+    }
+
+    #[test]
+    fn eight_lanes_match_the_scalar_operations_bit_for_bit() {
+        check_against_scalar!(super::F64x8);
+        check_against_scalar!(portable::F64x8);
+    }
+
+    #[test]
+    fn nibbles_put_lane_i_at_bit_4i() {
+        for m in 0..=255u8 {
+            let expected = (0..8).fold(0u32, |x, i| x | (u32::from(m >> i & 1) << (4 * i)));
+            assert_eq!(Mask8(m).nibbles(), expected);
+        }
+    }
+}

@@ -472,30 +472,46 @@ impl Separable {
             .enumerate()
             .with_min_len(64)
             .for_each(|(b, ((base, included), rows))| {
+                let input = FillInput {
+                    family: family(),
+                    grid,
+                    particles,
+                    node_stride,
+                };
                 let first = b * BATCH;
-                let out = (&mut *base, &mut *included, &mut *rows);
-                if !fill_batch(family(), grid, particles, first, node_stride, out) {
+                if !fill_batch(&input, first, (&mut *base, &mut *included, &mut *rows)) {
                     for (i, base) in base.iter_mut().enumerate() {
                         let rows = &mut rows[i * D::N..(i + 1) * D::N];
-                        let (p, inc) = (first + i, &mut included[i]);
-                        *base = fill_one(family(), grid, particles, p, node_stride, inc, rows);
+                        *base = fill_one(&input, first + i, &mut included[i], rows);
                     }
                 }
             });
     }
 }
 
+/// What filling a window reads: the family (a constant in each copy of the fill loop), the
+/// grid, the particles and the grid's node strides.
+struct FillInput<'a, D: Dim> {
+    family: ShapeFunction,
+    grid: &'a RegularGrid<D>,
+    particles: &'a ParticleSet<D>,
+    node_stride: [usize; 3],
+}
+
 /// Particle `p`'s window: returns its first node, sets its inclusion masks and axis rows.
 #[inline(always)]
 fn fill_one<D: Dim>(
-    family: ShapeFunction,
-    grid: &RegularGrid<D>,
-    particles: &ParticleSet<D>,
+    input: &FillInput<'_, D>,
     p: usize,
-    node_stride: [usize; 3],
     included: &mut [u8; 4],
     rows: &mut [AxisRow],
 ) -> u32 {
+    let FillInput {
+        family,
+        grid,
+        particles,
+        node_stride,
+    } = *input;
     let (idx, xi, ell) = natural_coordinates(grid, &domain_of(particles, p));
     let mut first = grid.node_number(&idx) as isize;
     let windows = family.windows(D::N, &xi, &ell);
@@ -519,13 +535,16 @@ type GroupOut<'a> = (&'a mut [u32], &'a mut [[u8; 4]], &'a mut [AxisRow]);
 /// of its particles lies outside the grid.
 #[inline(always)]
 fn fill_batch<D: Dim>(
-    family: ShapeFunction,
-    grid: &RegularGrid<D>,
-    particles: &ParticleSet<D>,
+    input: &FillInput<'_, D>,
     first: usize,
-    node_stride: [usize; 3],
     (base, included, rows): GroupOut<'_>,
 ) -> bool {
+    let FillInput {
+        family,
+        grid,
+        particles,
+        node_stride,
+    } = *input;
     if base.len() < BATCH {
         return false;
     }
@@ -710,7 +729,13 @@ pub(crate) mod tests {
         for p in 0..pts.len() {
             let (mut included, mut rows) = ([0u8; 4], [AxisRow::default(); 3]);
             let rows = &mut rows[..D::N];
-            let base = fill_one(family, &grid, &pts, p, sep.node_stride, &mut included, rows);
+            let input = FillInput {
+                family,
+                grid: &grid,
+                particles: &pts,
+                node_stride: sep.node_stride,
+            };
+            let base = fill_one(&input, p, &mut included, rows);
             assert_eq!(sep.base[p], base, "{family:?} particle {p}");
             assert_eq!(sep.included[p], included, "{family:?} particle {p}");
             for (a, row) in rows.iter().enumerate() {

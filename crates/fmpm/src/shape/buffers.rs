@@ -506,15 +506,10 @@ fn fill_one<D: Dim>(
     included: &mut [u8; 4],
     rows: &mut [AxisRow],
 ) -> u32 {
-    let FillInput {
-        family,
-        grid,
-        particles,
-        node_stride,
-    } = *input;
-    let (idx, xi, ell) = natural_coordinates(grid, &domain_of(particles, p));
+    let grid = input.grid;
+    let (idx, xi, ell) = natural_coordinates(grid, &domain_of(input.particles, p));
     let mut first = grid.node_number(&idx) as isize;
-    let windows = family.windows(D::N, &xi, &ell);
+    let windows = input.family.windows(D::N, &xi, &ell);
     for (a, w) in windows.iter().enumerate().take(D::N) {
         let scale = 2.0 * grid.inv_h[a];
         rows[a] = AxisRow {
@@ -522,7 +517,7 @@ fn fill_one<D: Dim>(
             ds: w.ds.map(|d| d * scale),
         };
         included[a] = w.included;
-        first += w.start * node_stride[a] as isize;
+        first += w.start * input.node_stride[a] as isize;
     }
     first as u32
 }

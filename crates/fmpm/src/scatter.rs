@@ -1,7 +1,8 @@
 //! Deterministic parallel scatter from particles to nodes.
 //!
-//! Particles are grouped by tile: blocks of [`TILE_X`] cells along x and [`TILE`] along the
-//! other axes. The tiles are long in x because particles are generated, and so stored, with x
+//! Particles are grouped by tile: blocks of [`TILE_X`] cells along x (in 2D, on grids tall
+//! enough, the whole grid: [`spans_x`]) and [`TILE`] along the other axes. The tiles are
+//! long in x because particles are generated, and so stored, with x
 //! running fastest: a long tile's particles are a few long runs of consecutive particles, so
 //! a scatter in tile order reads the particle arrays almost in memory order (32-cell tiles
 //! made the 2D scatters and strain passes 15% faster than 4×4 tiles). A particle touches nodes
@@ -22,16 +23,33 @@ use std::marker::PhantomData;
 pub const TILE: usize = 4;
 
 /// Tile width in cells along x (16 to 128 measured alike; 32 leaves many tiles per colour
-/// for the threads).
+/// for the threads), where the tiles do not span the grid ([`spans_x`]).
 pub const TILE_X: usize = 32;
 
-/// Tile width in cells along axis `a`.
+/// Tiles per colour along y from which 2D tiles span the whole grid along x.
+pub const MIN_STRIPS_PER_COLOUR: usize = 16;
+
+/// True when the tiles of `grid` span it along x.
+///
+/// In 2D the tiles span the grid along x (strips of [`TILE`] cell rows) once that leaves at
+/// least [`MIN_STRIPS_PER_COLOUR`] tiles per colour: a strip's particles are then a few runs
+/// in memory order, where a 32 × 4 tile's are eight interleaved runs of a few dozen particles
+/// each, too short for the hardware prefetchers (2D mass and force scatters −13% and −19%,
+/// FLIP step −3 to −6%, FMPM(4) −10%, measured side by side). 3D tiles keep [`TILE_X`]:
+/// strips there measured the same on one thread and 3% slower on two (fewer tiles per
+/// colour).
+fn spans_x<D: Dim>(grid: &RegularGrid<D>) -> bool {
+    D::N == 2 && grid.cells[1].div_ceil(TILE).div_ceil(2) >= MIN_STRIPS_PER_COLOUR
+}
+
+/// Index along axis `a` of the tile holding cell index `i` (divisions by constants: the key
+/// of every particle is formed every step).
 #[inline(always)]
-fn tile_width(a: usize) -> usize {
-    if a == 0 {
-        TILE_X
-    } else {
-        TILE
+fn tile_index(a: usize, i: usize, spans_x: bool) -> usize {
+    match (a, spans_x) {
+        (0, true) => 0,
+        (0, false) => i / TILE_X,
+        _ => i / TILE,
     }
 }
 
@@ -73,9 +91,10 @@ impl ScatterPlan {
             return;
         }
         let colours = 1usize << D::N;
+        let spans_x = spans_x(grid);
         let mut per_axis = [1usize; 3];
         for (a, n) in per_axis.iter_mut().enumerate().take(D::N) {
-            *n = grid.cells[a].div_ceil(tile_width(a));
+            *n = tile_index(a, grid.cells[a] - 1, spans_x) + 1;
         }
         let same_tiling = self.tiles_per_axis == per_axis;
         self.tiles_per_axis = per_axis;
@@ -95,7 +114,7 @@ impl ScatterPlan {
                 let idx = grid.cell_indices(c as usize);
                 let (mut colour, mut within, mut stride) = (0usize, 0usize, 1usize);
                 for a in 0..D::N {
-                    let t = idx[a] / tile_width(a);
+                    let t = tile_index(a, idx[a], spans_x);
                     colour |= (t & 1) << a;
                     within += (t / 2) * stride;
                     stride *= half[a];
@@ -283,12 +302,9 @@ mod tests {
         RegularGrid::new(&GridSpec::regular(vec![axis(nx), axis(ny)], 1.0)).unwrap()
     }
 
-    #[test]
-    fn every_particle_is_visited_once_and_same_coloured_tiles_share_no_node() {
-        // 100 cells along x: several tiles of each colour on both axes.
-        let grid = unit_grid(100, 17);
-        assert!(grid.cells[0] > 3 * TILE_X);
-        // Three particles in every interior cell, in a scrambled order.
+    /// Three particles in every interior cell of `grid`, in a scrambled order: each is visited
+    /// once, and no node is reached from two tiles of one colour. Returns the tiles per axis.
+    fn check_visits_and_colours(grid: &RegularGrid<D2>) -> [usize; 3] {
         let mut cells = Vec::new();
         for k in 0..3 {
             for c in 0..grid.cell_count() {
@@ -299,7 +315,7 @@ mod tests {
         }
         cells.retain(|&c| !grid.is_edge_cell(&grid.cell_indices(c as usize)));
         let mut plan = ScatterPlan::default();
-        plan.build(&grid, &cells, false);
+        plan.build(grid, &cells, false);
         let mut seen = vec![0; cells.len()];
         for &p in &plan.order {
             seen[p as usize] += 1;
@@ -326,6 +342,17 @@ mod tests {
                 }
             }
         }
+        plan.tiles_per_axis
+    }
+
+    #[test]
+    fn every_particle_is_visited_once_and_same_coloured_tiles_share_no_node() {
+        // 100 cells along x, 17 along y: several 32-cell tiles of each colour on both axes.
+        let tiles = check_visits_and_colours(&unit_grid(100, 17));
+        assert!(tiles[0] > 3 && tiles[1] > 3, "{tiles:?}");
+        // Tall enough for strips: one tile along x, the colours along y only.
+        let tiles = check_visits_and_colours(&unit_grid(50, 8 * MIN_STRIPS_PER_COLOUR));
+        assert_eq!(tiles[0], 1);
     }
 
     #[test]

@@ -6,7 +6,9 @@
 use fmpm::model::*;
 use fmpm::{Dim, Simulation, D2, D3};
 
-fn impact_model(dims: usize, update: ParticleUpdate) -> Model {
+/// Two bodies about to collide; `height` is the 2D grid's height (20 or, for scatter tiles that
+/// span the grid along x, 44).
+fn impact_model(dims: usize, update: ParticleUpdate, height: f64) -> Model {
     // Cells small enough for more particles than the scatter runs serially for, so that the
     // parallel colour passes are what is compared.
     let h = if dims == 2 { 0.3 } else { 0.5 };
@@ -14,7 +16,7 @@ fn impact_model(dims: usize, update: ParticleUpdate) -> Model {
     let (analysis, axes) = if dims == 2 {
         (
             Analysis::PlaneStrain,
-            vec![axis(0.0, 40.0), axis(0.0, 20.0)],
+            vec![axis(0.0, 40.0), axis(0.0, height)],
         )
     } else {
         (
@@ -31,7 +33,7 @@ fn impact_model(dims: usize, update: ParticleUpdate) -> Model {
         alpha: 0.0,
     }));
     let (hi_x, hi) = if dims == 2 {
-        (40.0, 20.0)
+        (40.0, height)
     } else {
         (24.0, 12.0)
     };
@@ -106,10 +108,13 @@ fn state_bits<D: Dim>(model: &Model, threads: usize, steps: usize) -> Vec<u64> {
 }
 
 fn check<D: Dim>(update: ParticleUpdate) {
-    let model = impact_model(D::N, update);
-    let one = state_bits::<D>(&model, 1, 60);
+    check_model::<D>(&impact_model(D::N, update, 20.0), update);
+}
+
+fn check_model<D: Dim>(model: &Model, update: ParticleUpdate) {
+    let one = state_bits::<D>(model, 1, 60);
     for threads in [2, 3] {
-        let other = state_bits::<D>(&model, threads, 60);
+        let other = state_bits::<D>(model, threads, 60);
         let first = one.iter().zip(&other).position(|(a, b)| a != b);
         assert!(
             first.is_none(),
@@ -133,4 +138,17 @@ fn fmpm_results_are_identical_for_one_two_and_three_threads_in_2d() {
 #[test]
 fn flip_results_are_identical_for_one_two_and_three_threads_in_3d() {
     check::<D3>(ParticleUpdate::Flip);
+}
+
+#[test]
+fn results_are_identical_for_one_two_and_three_threads_with_tiles_spanning_the_grid() {
+    use fmpm::scatter::{MIN_STRIPS_PER_COLOUR, TILE};
+    let update = ParticleUpdate::Fmpm { order: 2 };
+    let model = impact_model(2, update, 44.0);
+    let sim = Simulation::<D2>::new(&model).unwrap();
+    assert!(
+        sim.grid.cells[1].div_ceil(TILE).div_ceil(2) >= MIN_STRIPS_PER_COLOUR,
+        "the grid is too short for tiles that span it"
+    );
+    check_model::<D2>(&model, update);
 }

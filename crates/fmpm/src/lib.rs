@@ -53,6 +53,7 @@ pub mod grid;
 pub mod materials;
 pub mod model;
 pub mod particles;
+pub mod prefetch;
 pub mod scatter;
 pub mod shape;
 pub mod simulation;

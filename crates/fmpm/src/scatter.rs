@@ -53,6 +53,12 @@ fn tile_index(a: usize, i: usize, spans_x: bool) -> usize {
     }
 }
 
+/// How many visits ahead [`ScatterPlan::for_each_prefetching`] asks for a particle's data,
+/// on grids whose tiles do not span x (8, 16, 32 and 64 measured on the 3D FMPM particle pass:
+/// −12%, −20%, −15%, −15%). Strips, whose particles are long runs in memory order, gain
+/// nothing from it (2D FMPM(4) +4%) and visit without it.
+pub const PREFETCH_AHEAD: usize = 16;
+
 /// Particle counts below which [`ScatterPlan::for_each`] runs on one thread.
 pub const SERIAL_BELOW: usize = 16_384;
 
@@ -73,6 +79,8 @@ pub struct ScatterPlan {
     tiles_per_axis: [usize; 3],
     /// True when `order` and `tiles` hold the tiled grouping of `key`.
     tiled: bool,
+    /// Visits ahead at which [`ScatterPlan::for_each_prefetching`] prefetches (0: never).
+    prefetch_ahead: usize,
 }
 
 impl ScatterPlan {
@@ -84,6 +92,7 @@ impl ScatterPlan {
     pub fn build<D: Dim>(&mut self, grid: &RegularGrid<D>, cells: &[u32], serial: bool) {
         if serial {
             self.tiled = false;
+            self.prefetch_ahead = 0;
             self.order.clear();
             self.order.extend(0..cells.len() as u32);
             self.tiles.clear();
@@ -92,6 +101,7 @@ impl ScatterPlan {
         }
         let colours = 1usize << D::N;
         let spans_x = spans_x(grid);
+        self.prefetch_ahead = if spans_x { 0 } else { PREFETCH_AHEAD };
         let mut per_axis = [1usize; 3];
         for (a, n) in per_axis.iter_mut().enumerate().take(D::N) {
             *n = tile_index(a, grid.cells[a] - 1, spans_x) + 1;
@@ -202,11 +212,37 @@ impl ScatterPlan {
     /// order (a node's sums are the same either way): there, the four colour barriers per
     /// scatter cost more than the parallel work saves.
     pub fn for_each(&self, visit: impl Fn(usize) + Sync) {
-        let tile = |&(start, end): &(u32, u32)| {
-            for &p in &self.order[start as usize..end as usize] {
+        self.visit_tiles(|list| list.iter().for_each(|&p| visit(p as usize)));
+    }
+
+    /// [`for_each`](Self::for_each), calling `prefetch(q)` [`PREFETCH_AHEAD`] visits before
+    /// `visit(q)` within a tile, on grids where that pays (tiles that do not span x).
+    /// `prefetch` should only issue [`crate::prefetch::prefetch`] hints.
+    pub fn for_each_prefetching(
+        &self,
+        prefetch: impl Fn(usize) + Sync,
+        visit: impl Fn(usize) + Sync,
+    ) {
+        let ahead = self.prefetch_ahead;
+        if ahead == 0 {
+            return self.for_each(visit);
+        }
+        self.visit_tiles(|list| {
+            for (k, &p) in list.iter().enumerate() {
+                if let Some(&q) = list.get(k + ahead) {
+                    prefetch(q as usize);
+                }
                 visit(p as usize);
             }
-        };
+        });
+    }
+
+    /// Calls `visit_tile` with the particles of every tile: colours in turn, the tiles of a
+    /// colour in parallel.
+    #[inline(always)]
+    fn visit_tiles(&self, visit_tile: impl Fn(&[u32]) + Sync) {
+        let tile =
+            |&(start, end): &(u32, u32)| visit_tile(&self.order[start as usize..end as usize]);
         for tiles in &self.tiles {
             if self.order.len() < SERIAL_BELOW {
                 tiles.iter().for_each(tile);
@@ -353,6 +389,63 @@ mod tests {
         // Tall enough for strips: one tile along x, the colours along y only.
         let tiles = check_visits_and_colours(&unit_grid(50, 8 * MIN_STRIPS_PER_COLOUR));
         assert_eq!(tiles[0], 1);
+    }
+
+    /// Each particle's visit and, where the plan prefetches, the particle's prefetch
+    /// [`PREFETCH_AHEAD`] visits earlier in its tile.
+    fn visits_and_prefetches(plan: &ScatterPlan, n: usize) -> (Vec<u32>, Vec<u32>) {
+        use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+        let visits: Vec<AtomicU32> = (0..n).map(|_| AtomicU32::new(0)).collect();
+        let prefetches: Vec<AtomicU32> = (0..n).map(|_| AtomicU32::new(0)).collect();
+        plan.for_each_prefetching(
+            |q| {
+                prefetches[q].fetch_add(1, Relaxed);
+            },
+            |p| {
+                visits[p].fetch_add(1, Relaxed);
+            },
+        );
+        let take = |v: Vec<AtomicU32>| v.into_iter().map(AtomicU32::into_inner).collect();
+        (take(visits), take(prefetches))
+    }
+
+    #[test]
+    fn prefetching_visits_every_particle_once_and_prefetches_all_but_each_tiles_first() {
+        let grid = RegularGrid::<crate::dim::D3>::new(&GridSpec::regular(
+            vec![AxisSpec::with_cell_size(0.0, 70.0, 1.0); 3],
+            1.0,
+        ))
+        .unwrap();
+        let cells: Vec<u32> = (0..20_000)
+            .map(|k| grid.cell_number(&[1 + (k * 7919) % 68, 1 + (k * 31) % 68, 1 + k % 67]) as u32)
+            .collect();
+        let mut plan = ScatterPlan::default();
+        plan.build(&grid, &cells, false);
+        let (visits, prefetches) = visits_and_prefetches(&plan, cells.len());
+        assert!(visits.iter().all(|&v| v == 1));
+        // Every particle but the first PREFETCH_AHEAD of its tile is prefetched once.
+        let mut expected = vec![0; cells.len()];
+        for tiles in &plan.tiles {
+            for &(start, end) in tiles {
+                for &p in plan.order[start as usize..end as usize]
+                    .iter()
+                    .skip(PREFETCH_AHEAD)
+                {
+                    expected[p as usize] = 1;
+                }
+            }
+        }
+        assert!(expected.iter().sum::<u32>() > 10_000);
+        assert_eq!(prefetches, expected);
+        // Strips are read in memory order: no prefetch.
+        let strips = unit_grid(50, 8 * MIN_STRIPS_PER_COLOUR);
+        let cells: Vec<u32> = (0..5000)
+            .map(|k| strips.cell_number(&[1 + k % 48, 1 + (k * 7) % 120]) as u32)
+            .collect();
+        plan.build(&strips, &cells, false);
+        let (visits, prefetches) = visits_and_prefetches(&plan, cells.len());
+        assert!(visits.iter().all(|&v| v == 1));
+        assert!(prefetches.iter().all(|&q| q == 0));
     }
 
     #[test]

@@ -28,6 +28,7 @@ use crate::dim::Dim;
 use crate::grid::RegularGrid;
 use crate::model::ShapeFunction;
 use crate::particles::ParticleSet;
+use crate::prefetch::prefetch;
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -299,6 +300,30 @@ impl<D: Dim> ShapeBuffers<D> {
                 .separable
                 .as_ref()
                 .map_or(0, |s| bytes(&s.base) + bytes(&s.included) + bytes(&s.rows))
+    }
+
+    /// Prefetches what a stage reads first of particle `p`'s shape functions: its rows, window
+    /// start and inclusion masks, or the start of its node list.
+    #[inline(always)]
+    pub fn prefetch(&self, p: usize) {
+        match &self.separable {
+            Some(sep) => {
+                // Each row is one aligned cache line.
+                for a in 0..D::N {
+                    prefetch(&sep.rows, p * D::N + a);
+                }
+                prefetch(&sep.base, p);
+                prefetch(&sep.included, p);
+            }
+            None => {
+                let l = &self.listed;
+                let start = p * l.stride;
+                prefetch(&l.count, p);
+                prefetch(&l.node, start);
+                prefetch(&l.s, start);
+                prefetch(&l.g, start);
+            }
+        }
     }
 
     /// Calls `f` for every node particle `p` includes, x fastest, with its S, G and hoop factor.

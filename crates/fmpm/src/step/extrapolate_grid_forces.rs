@@ -8,6 +8,7 @@ use crate::dim::Dim;
 use crate::grid::NodalFields;
 use crate::particles::voigt::*;
 use crate::particles::ParticleSet;
+use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::{with_window_width, ShapeBuffers};
 
@@ -31,37 +32,45 @@ pub fn extrapolate_grid_forces<D: Dim>(
         .map(|row| row.map(|x| -m * x));
         (sigma, particles.external_force[p])
     };
+    let ahead = |p| {
+        shapes.prefetch(p);
+        prefetch(&particles.mass, p);
+        prefetch(&particles.stress, p);
+        prefetch(&particles.external_force, p);
+    };
     match shapes.lines() {
         // On separable buffers:
         // f_k = σm·G_k + S_k F along a line is P ds_k + Q s_k, with P = σm[:,0] s_yz and
         // Q = σm[:,1] ds_y s_z + σm[:,2] s_y ds_z + F s_yz.
-        Some(lines) => with_window_width!(lines.width(), W => plan.for_each(|p| {
-            let force = force.local();
-            let (sigma, fp) = loads(p);
-            for line in lines.of(p) {
-                let (mut pk, mut qk) = (D::Vector::default(), D::Vector::default());
-                for a in 0..D::N {
-                    pk[a] = sigma[a][0] * line.syz;
-                    qk[a] = sigma[a][1] * line.dsy_sz + fp[a] * line.syz;
-                    if D::N == 3 {
-                        qk[a] += sigma[a][2] * line.sy_dsz;
-                    }
-                }
-                // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
-                let f_line = unsafe { force.get_line::<W>(line.first) };
-                let (s, ds) = (*line.s, *line.ds);
-                for k in 0..W {
-                    let mut f = f_line[k];
+        Some(lines) => {
+            with_window_width!(lines.width(), W => plan.for_each_prefetching(ahead, |p| {
+                let force = force.local();
+                let (sigma, fp) = loads(p);
+                for line in lines.of(p) {
+                    let (mut pk, mut qk) = (D::Vector::default(), D::Vector::default());
                     for a in 0..D::N {
-                        f[a] += pk[a] * ds[k] + qk[a] * s[k];
+                        pk[a] = sigma[a][0] * line.syz;
+                        qk[a] = sigma[a][1] * line.dsy_sz + fp[a] * line.syz;
+                        if D::N == 3 {
+                            qk[a] += sigma[a][2] * line.sy_dsz;
+                        }
                     }
-                    f_line[k] = f;
+                    // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
+                    let f_line = unsafe { force.get_line::<W>(line.first) };
+                    let (s, ds) = (*line.s, *line.ds);
+                    for k in 0..W {
+                        let mut f = f_line[k];
+                        for a in 0..D::N {
+                            f[a] += pk[a] * ds[k] + qk[a] * s[k];
+                        }
+                        f_line[k] = f;
+                    }
                 }
-            }
-        })),
+            }))
+        }
         None => {
             let axisymmetric = shapes.is_axisymmetric();
-            plan.for_each(|p| {
+            plan.for_each_prefetching(ahead, |p| {
                 let force = force.local();
                 let (sigma, fp) = loads(p);
                 shapes.visit(p, |n| {

@@ -12,6 +12,7 @@
 use crate::dim::{axpy, Dim};
 use crate::grid::{par_copy, par_fill, NodalFields, RegularGrid};
 use crate::particles::ParticleSet;
+use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::{with_window_width, Lines, ShapeBuffers};
 
@@ -55,14 +56,19 @@ fn scatter_momentum<D: Dim>(
     let momentum = Disjoint::new(&mut nodes.momentum);
     let active = Disjoint::new(&mut nodes.active);
     let affine = !particles.velocity_gradient.is_empty();
+    let (m, v) = (&particles.mass, &particles.velocity);
+    let ahead = |p| {
+        shapes.prefetch(p);
+        prefetch(m, p);
+        prefetch(v, p);
+    };
     if let Some(lines) = shapes.lines().filter(|_| !affine) {
-        let (m, v) = (&particles.mass, &particles.velocity);
-        with_window_width!(lines.width(), W => plan.for_each(|p| {
+        with_window_width!(lines.width(), W => plan.for_each_prefetching(ahead, |p| {
             scatter_on_lines::<D, W>(&lines, p, m[p], &v[p], &mass, &momentum, with_mass.then_some(&active))
         }));
         return;
     }
-    plan.for_each(|p| {
+    plan.for_each_prefetching(ahead, |p| {
         let (mass, momentum, active) = (mass.local(), momentum.local(), active.local());
         let m_p = particles.mass[p];
         let v_p = particles.velocity[p];

@@ -11,6 +11,7 @@
 use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
 use crate::grid::NodalFields;
+use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::{line_nodes, with_window_width, ShapeBuffers};
 use crate::simulation::NodalScratch;
@@ -44,36 +45,42 @@ pub(crate) fn full_mass_loop<D: Dim>(
         // shape buffers, in the scatter plan's fixed order.
         let inc: &[D::Vector] = increment;
         let q = Disjoint::new(correction);
+        let ahead = |p| {
+            shapes.prefetch(p);
+            prefetch(particle_mass, p);
+        };
         match shapes.lines() {
             // Along a line S_k = s_k s_yz: w = Σ_lines s_yz Σ_k s_k Δv_k, and node k of a line
             // receives s_k (M_p s_yz w).
-            Some(lines) => with_window_width!(lines.width(), W => plan.for_each(|p| {
-                let q = q.local();
-                let mut w = D::Vector::default();
-                for line in lines.of(p) {
-                    let mut along = D::Vector::default();
-                    let (s, inc_line) = (*line.s, *line_nodes::<_, W>(inc, line.first));
-                    for k in 0..W {
-                        axpy::<D>(&mut along, s[k], &inc_line[k]);
+            Some(lines) => {
+                with_window_width!(lines.width(), W => plan.for_each_prefetching(ahead, |p| {
+                    let q = q.local();
+                    let mut w = D::Vector::default();
+                    for line in lines.of(p) {
+                        let mut along = D::Vector::default();
+                        let (s, inc_line) = (*line.s, *line_nodes::<_, W>(inc, line.first));
+                        for k in 0..W {
+                            axpy::<D>(&mut along, s[k], &inc_line[k]);
+                        }
+                        axpy::<D>(&mut w, line.syz, &along);
                     }
-                    axpy::<D>(&mut w, line.syz, &along);
-                }
-                let m_p = particle_mass[p];
-                for line in lines.of(p) {
-                    let mut line_w = w;
-                    for c in 0..D::N {
-                        line_w[c] *= m_p * line.syz;
+                    let m_p = particle_mass[p];
+                    for line in lines.of(p) {
+                        let mut line_w = w;
+                        for c in 0..D::N {
+                            line_w[c] *= m_p * line.syz;
+                        }
+                        // SAFETY: the plan keeps concurrently visited particles node-disjoint.
+                        let q_line = unsafe { q.get_line::<W>(line.first) };
+                        let (s, mut q_new) = (*line.s, *q_line);
+                        for k in 0..W {
+                            axpy::<D>(&mut q_new[k], s[k], &line_w);
+                        }
+                        *q_line = q_new;
                     }
-                    // SAFETY: the plan keeps concurrently visited particles node-disjoint.
-                    let q_line = unsafe { q.get_line::<W>(line.first) };
-                    let (s, mut q_new) = (*line.s, *q_line);
-                    for k in 0..W {
-                        axpy::<D>(&mut q_new[k], s[k], &line_w);
-                    }
-                    *q_line = q_new;
-                }
-            })),
-            None => plan.for_each(|p| {
+                }))
+            }
+            None => plan.for_each_prefetching(ahead, |p| {
                 let q = q.local();
                 let mut w = D::Vector::default();
                 shapes.visit(p, |n| axpy::<D>(&mut w, n.s, &inc[n.node]));

@@ -38,7 +38,10 @@ pub(crate) fn full_mass_loop<D: Dim>(
         ..
     } = scratch;
     // The correction is zero here: allocated zero, and each order's node pass below leaves it
-    // zero, so no pass is spent clearing it.
+    // zero, so no pass is spent clearing it. The node passes skip the inactive nodes, which
+    // most of a grid around the bodies is (80% of the benchmark grids' nodes): no particle
+    // includes them, so their mass, seed velocity (p/m read as 0 where m = 0), increments and
+    // correction (zero weights add ±0 to +0) are all zero and stay so.
     debug_assert!(correction.iter().all(|q| *q == D::Vector::default()));
     for order_k in 2..=order {
         // For each particle, w_p = Σ_j S_pj Δv_j, then q_i += M_p S_pi w_p: one pass over the
@@ -91,8 +94,8 @@ pub(crate) fn full_mass_loop<D: Dim>(
                 });
             }),
         }
-        // One pass over the nodes: add the previous increment (already BC-zeroed) to the
-        // sum, then Δv ← Δv − q/m, leaving q zeroed for the next order.
+        // One pass over the active nodes: add the previous increment (already BC-zeroed) to
+        // the sum, then Δv ← Δv − q/m, leaving q zeroed for the next order.
         let add_previous = order_k > 2;
         total
             .par_iter_mut()
@@ -101,10 +104,13 @@ pub(crate) fn full_mass_loop<D: Dim>(
             .enumerate()
             .with_min_len(4096)
             .for_each(|(i, ((t, dv), q_i))| {
+                if !nodes.active[i] {
+                    return;
+                }
                 if add_previous {
                     axpy::<D>(t, 1.0, dv);
                 }
-                if nodes.active[i] && nodes.mass[i] != 0.0 {
+                if nodes.mass[i] != 0.0 {
                     axpy::<D>(dv, -1.0 / nodes.mass[i], q_i);
                 }
                 *q_i = D::Vector::default();
@@ -115,8 +121,13 @@ pub(crate) fn full_mass_loop<D: Dim>(
         total
             .par_iter_mut()
             .zip(increment.par_iter())
+            .enumerate()
             .with_min_len(4096)
-            .for_each(|(t, dv)| axpy::<D>(t, 1.0, dv));
+            .for_each(|(i, (t, dv))| {
+                if nodes.active[i] {
+                    axpy::<D>(t, 1.0, dv);
+                }
+            });
     }
 }
 

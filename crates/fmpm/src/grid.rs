@@ -17,6 +17,7 @@ pub mod tartan;
 use crate::dim::Dim;
 use crate::error::ModelError;
 use crate::model::{AxisCells, CellGrowth, GridSpec};
+use crate::scatter::Disjoint;
 use rayon::prelude::*;
 use tartan::{AxisInput, AxisLookup, Growth, GOLDEN_RATIO};
 
@@ -393,6 +394,120 @@ impl<D: Dim> RegularGrid<D> {
     }
 }
 
+/// The runs of consecutive active nodes, in node order, rebuilt after every mass
+/// extrapolation.
+///
+/// Off these runs every nodal array holds zero: [`NodalFields::clear`] and
+/// [`crate::simulation::NodalScratch::clear_on`] zero the previous step's runs, the scatters
+/// add only +0 (zero weights) to nodes no particle includes, and the BCs act on active nodes
+/// only. The element-wise nodal passes therefore visit the runs alone, which hold a fifth to
+/// a third of the nodes of a grid around the bodies (the benchmark grids: 29% in 2D in 306
+/// runs, 18% in 3D in 1,810).
+#[derive(Debug, Clone, Default)]
+pub struct ActiveRuns {
+    /// First node and one past the last of each run.
+    runs: Vec<(u32, u32)>,
+}
+
+impl ActiveRuns {
+    /// The runs of `active`.
+    pub fn rebuild(&mut self, active: &[bool]) {
+        self.runs.clear();
+        let mut i = 0;
+        while let Some(start) = active[i..].iter().position(|&a| a).map(|k| i + k) {
+            let end = active[start..]
+                .iter()
+                .position(|&a| !a)
+                .map_or(active.len(), |k| start + k);
+            self.runs.push((start as u32, end as u32));
+            i = end;
+        }
+    }
+
+    /// No runs (every node inactive).
+    pub fn clear(&mut self) {
+        self.runs.clear();
+    }
+
+    /// The active nodes, in order.
+    pub fn nodes(&self) -> impl Iterator<Item = usize> + '_ {
+        self.runs.iter().flat_map(|&(a, b)| a as usize..b as usize)
+    }
+
+    /// The runs, in parallel (a run on one thread).
+    fn par_runs(&self) -> impl ParallelIterator<Item = std::ops::Range<usize>> + '_ {
+        self.runs
+            .par_iter()
+            .with_min_len(RUNS_PER_TASK)
+            .map(|&(a, b)| a as usize..b as usize)
+    }
+
+    /// True when every run lies within `len` nodes.
+    fn within(&self, len: usize) -> bool {
+        self.runs.last().is_none_or(|&(_, end)| end as usize <= len)
+    }
+
+    /// `f(i, &mut a[i])` for every active node i, in parallel.
+    pub fn update<A: Send>(&self, a: &mut [A], f: impl Fn(usize, &mut A) + Sync) {
+        assert!(self.within(a.len()));
+        let a = Disjoint::new(a);
+        self.par_runs().for_each(|run| {
+            for i in run {
+                // SAFETY: the runs are disjoint, in bounds (asserted), and each on one thread.
+                f(i, unsafe { a.get(i) });
+            }
+        });
+    }
+
+    /// `f(i, &mut a[i], &mut b[i])` for every active node i, in parallel.
+    pub fn update2<A: Send, B: Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        f: impl Fn(usize, &mut A, &mut B) + Sync,
+    ) {
+        assert!(self.within(a.len()) && self.within(b.len()));
+        let (a, b) = (Disjoint::new(a), Disjoint::new(b));
+        self.par_runs().for_each(|run| {
+            for i in run {
+                // SAFETY: as in `update`.
+                unsafe { f(i, a.get(i), b.get(i)) };
+            }
+        });
+    }
+
+    /// `f(i, &mut a[i], &mut b[i], &mut c[i])` for every active node i, in parallel.
+    pub fn update3<A: Send, B: Send, C: Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        c: &mut [C],
+        f: impl Fn(usize, &mut A, &mut B, &mut C) + Sync,
+    ) {
+        assert!(self.within(a.len()) && self.within(b.len()) && self.within(c.len()));
+        let (a, b, c) = (Disjoint::new(a), Disjoint::new(b), Disjoint::new(c));
+        self.par_runs().for_each(|run| {
+            for i in run {
+                // SAFETY: as in `update`.
+                unsafe { f(i, a.get(i), b.get(i), c.get(i)) };
+            }
+        });
+    }
+
+    /// `dst[i] = src[i]` on the active nodes.
+    pub fn copy<T: Copy + Send + Sync>(&self, dst: &mut [T], src: &[T]) {
+        self.update(dst, |i, d| *d = src[i]);
+    }
+
+    /// `v[i] = value` on the active nodes.
+    pub fn fill<T: Copy + Send + Sync>(&self, v: &mut [T], value: T) {
+        self.update(v, |_, x| *x = value);
+    }
+}
+
+/// Runs per parallel task of the nodal passes (a 2D run holds about 120 nodes, a 3D one 24).
+const RUNS_PER_TASK: usize = 16;
+
 /// Nodal fields of a single velocity field, reused every step.
 #[derive(Debug, Clone)]
 pub struct NodalFields<D: Dim> {
@@ -406,22 +521,8 @@ pub struct NodalFields<D: Dim> {
     pub force: Vec<D::Vector>,
     /// True when at least one particle includes the node this step.
     pub active: Vec<bool>,
-}
-
-/// Nodes per parallel chunk of the element-wise nodal passes.
-const NODE_CHUNK: usize = 1 << 14;
-
-/// `v[i] = value` for every i, on all threads.
-pub(crate) fn par_fill<T: Copy + Send + Sync>(v: &mut [T], value: T) {
-    v.par_chunks_mut(NODE_CHUNK)
-        .for_each(|chunk| chunk.fill(value));
-}
-
-/// `dst = src`, on all threads.
-pub(crate) fn par_copy<T: Copy + Send + Sync>(dst: &mut [T], src: &[T]) {
-    dst.par_chunks_mut(NODE_CHUNK)
-        .zip(src.par_chunks(NODE_CHUNK))
-        .for_each(|(d, s)| d.copy_from_slice(s));
+    /// The runs of `active`; every field is zero off them.
+    pub active_runs: ActiveRuns,
 }
 
 impl<D: Dim> NodalFields<D> {
@@ -433,16 +534,30 @@ impl<D: Dim> NodalFields<D> {
             momentum_copy: vec![D::Vector::default(); n],
             force: vec![D::Vector::default(); n],
             active: vec![false; n],
+            active_runs: ActiveRuns::default(),
         }
     }
 
-    /// Zeroes the fields the scatters add to (the "Initialize" task). The momentum copy is
-    /// not: "Extrapolate Mass and Momentum" overwrites it whole before anything reads it.
+    /// Zeroes every field on the last step's active nodes, the only nodes where a field can be
+    /// nonzero (the "Initialize" task); no node is active afterwards.
     pub fn clear(&mut self) {
-        par_fill(&mut self.mass, 0.0);
-        par_fill(&mut self.momentum, D::Vector::default());
-        par_fill(&mut self.force, D::Vector::default());
-        par_fill(&mut self.active, false);
+        let zero = D::Vector::default();
+        let runs = &self.active_runs;
+        runs.update3(
+            &mut self.momentum,
+            &mut self.momentum_copy,
+            &mut self.force,
+            |_, p, p_copy, f| (*p, *p_copy, *f) = (zero, zero, zero),
+        );
+        runs.update2(&mut self.mass, &mut self.active, |_, m, a| {
+            (*m, *a) = (0.0, false)
+        });
+        self.active_runs.clear();
+    }
+
+    /// Rebuilds the active runs from the active flags (after the mass extrapolation).
+    pub fn find_active_runs(&mut self) {
+        self.active_runs.rebuild(&self.active);
     }
 
     /// Lumped velocity p_i/m_i (zero where the mass is zero).
@@ -460,6 +575,34 @@ impl<D: Dim> NodalFields<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn active_runs_are_the_maximal_runs_of_active_flags() {
+        let runs_of = |flags: &[u8]| {
+            let active: Vec<bool> = flags.iter().map(|&f| f == 1).collect();
+            let mut runs = ActiveRuns::default();
+            runs.rebuild(&active);
+            let nodes: Vec<usize> = runs.nodes().collect();
+            let expected: Vec<usize> = (0..active.len()).filter(|&i| active[i]).collect();
+            assert_eq!(nodes, expected);
+            runs.runs
+        };
+        assert_eq!(runs_of(&[]), vec![]);
+        assert_eq!(runs_of(&[0, 0, 0]), vec![]);
+        assert_eq!(runs_of(&[1, 1, 1]), vec![(0, 3)]);
+        assert_eq!(
+            runs_of(&[1, 0, 1, 1, 0, 0, 1]),
+            vec![(0, 1), (2, 4), (6, 7)]
+        );
+        assert_eq!(runs_of(&[0, 1, 1, 0]), vec![(1, 3)]);
+        // The passes touch the runs only.
+        let active = [false, true, true, false, true];
+        let mut runs = ActiveRuns::default();
+        runs.rebuild(&active);
+        let mut v = vec![0u32; 5];
+        runs.update(&mut v, |i, x| *x = 10 + i as u32);
+        assert_eq!(v, [0, 11, 12, 0, 14]);
+    }
     use crate::dim::{D2, D3};
     use crate::model::AxisSpec;
 

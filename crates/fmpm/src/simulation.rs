@@ -7,7 +7,7 @@ use crate::damping::DampingState;
 use crate::dim::{Dim, D2, D3};
 use crate::error::{ModelError, RunError};
 use crate::generation::generate_particles;
-use crate::grid::{NodalFields, RegularGrid};
+use crate::grid::{ActiveRuns, NodalFields, RegularGrid};
 use crate::materials::Material;
 use crate::model::{
     Analysis, GlobalQuantity, GlobalQuantitySpec, LeaveLimit, Model, OutputUnits, QuantityFilter,
@@ -142,6 +142,21 @@ pub struct NodalScratch<D: Dim> {
     pub increment: Vec<D::Vector>,
     /// FMPM/XPIC correction Σ_p M_p S_pi Σ_j S_pj Δv_j.
     pub correction: Vec<D::Vector>,
+}
+
+impl<D: Dim> NodalScratch<D> {
+    /// Zeroes the fields on the nodes of `runs` (the last step's active nodes), so that they
+    /// are zero on every inactive node of the new step, like the nodal fields
+    /// ([`ActiveRuns`]). The correction is zero there already: every FMPM order leaves it so.
+    pub fn clear_on(&mut self, runs: &ActiveRuns) {
+        let zero = D::Vector::default();
+        runs.update2(&mut self.velocity, &mut self.acceleration, |_, v, a| {
+            (*v, *a) = (zero, zero)
+        });
+        if !self.increment.is_empty() {
+            runs.fill(&mut self.increment, zero);
+        }
+    }
 }
 
 /// A ready-to-run simulation.

@@ -10,7 +10,7 @@
 //! the start-of-step position the S belong to.
 
 use crate::dim::{axpy, Dim};
-use crate::grid::{par_copy, par_fill, NodalFields, RegularGrid};
+use crate::grid::{NodalFields, RegularGrid};
 use crate::particles::ParticleSet;
 use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
@@ -26,7 +26,10 @@ pub fn extrapolate_mass_and_momentum<D: Dim>(
     nodes: &mut NodalFields<D>,
 ) {
     scatter_momentum(particles, shapes, grid, plan, nodes, true);
-    par_copy(&mut nodes.momentum_copy, &nodes.momentum);
+    nodes.find_active_runs();
+    nodes
+        .active_runs
+        .copy(&mut nodes.momentum_copy, &nodes.momentum);
 }
 
 /// Re-extrapolates momentum only, with the step's shape functions, keeping the masses
@@ -38,7 +41,9 @@ pub(crate) fn reextrapolate_momentum<D: Dim>(
     plan: &ScatterPlan,
     nodes: &mut NodalFields<D>,
 ) {
-    par_fill(&mut nodes.momentum, D::Vector::default());
+    nodes
+        .active_runs
+        .fill(&mut nodes.momentum, D::Vector::default());
     scatter_momentum(particles, shapes, grid, plan, nodes, false);
 }
 

@@ -12,9 +12,9 @@ use crate::grid::{NodalFields, RegularGrid};
 use crate::particles::ParticleSet;
 use crate::scatter::ScatterPlan;
 use crate::shape::ShapeBuffers;
-use crate::simulation::{Clock, Method};
+use crate::simulation::{Clock, Method, NodalScratch};
 
-/// Zeroes nodal fields, fills the shape buffers, groups the particles for the parallel
+/// Zeroes nodal fields and scratch, fills the shape buffers, groups the particles for the parallel
 /// scatters, sets loads and BC values for time `clock.time`.
 ///
 /// Fails when a CPDI particle domain node has left the grid.
@@ -24,6 +24,7 @@ pub fn initialize<D: Dim>(
     particles: &mut ParticleSet<D>,
     grid: &RegularGrid<D>,
     nodes: &mut NodalFields<D>,
+    scratch: &mut NodalScratch<D>,
     shapes: &mut ShapeBuffers<D>,
     scatter: &mut ScatterPlan,
     bcs: &mut GridBcs,
@@ -31,6 +32,7 @@ pub fn initialize<D: Dim>(
     method: &Method,
     clock: &Clock,
 ) -> Result<(), RunError> {
+    scratch.clear_on(&nodes.active_runs);
     nodes.clear();
     shapes
         .compute(method.shape_options(), grid, particles)

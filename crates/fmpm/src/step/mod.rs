@@ -89,7 +89,9 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
     for restarts in 0.. {
         let c = *clock;
         timed(t, "Initialize", || {
-            initialize(pts, grid, nodes, shapes, scatter, bcs, loads, m, &c)
+            initialize(
+                pts, grid, nodes, scratch, shapes, scatter, bcs, loads, m, &c,
+            )
         })?;
         timed(t, "Extrapolate Mass and Momentum", || {
             extrapolate_mass_and_momentum(pts, shapes, grid, scatter, nodes)

@@ -9,9 +9,8 @@
 
 use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
-use crate::grid::{par_copy, NodalFields};
+use crate::grid::NodalFields;
 use crate::simulation::Clock;
-use rayon::prelude::*;
 
 /// The outcome of the restart test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -33,16 +32,11 @@ pub fn post_force_extrapolation<D: Dim>(
     max_travel: Option<f64>,
     clock: &Clock,
 ) -> NodalTravel {
-    par_copy(&mut nodes.momentum, &nodes.momentum_copy);
+    let runs = &nodes.active_runs;
+    runs.copy(&mut nodes.momentum, &nodes.momentum_copy);
     if gravity.as_ref().iter().any(|g| *g != 0.0) {
-        let (mass, active) = (&nodes.mass, &nodes.active);
-        nodes
-            .force
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(4096)
-            .filter(|&(i, _)| active[i])
-            .for_each(|(i, f)| axpy::<D>(f, mass[i], gravity));
+        let mass = &nodes.mass;
+        runs.update(&mut nodes.force, |i, f| axpy::<D>(f, mass[i], gravity));
     }
     bcs.impose_on_forces(nodes, clock.dt);
     match max_travel {
@@ -54,10 +48,7 @@ pub fn post_force_extrapolation<D: Dim>(
 /// True when an active node has |p + ½ Δt f| Δt/m > `max_travel`.
 fn travels_too_far<D: Dim>(nodes: &NodalFields<D>, dt: f64, max_travel: f64) -> bool {
     let half_dt = 0.5 * dt;
-    (0..nodes.mass.len()).any(|i| {
-        if !nodes.active[i] {
-            return false;
-        }
+    nodes.active_runs.nodes().any(|i| {
         // The order of operations is NairnMPM's, so that a borderline node decides alike.
         let scale = dt / nodes.mass[i];
         let mut d2 = 0.0;
@@ -80,6 +71,7 @@ mod tests {
         // m = 2, v = (3, 4), a = (2, 0): d = |(3 + 0.5·2·0.1, 4)|·0.1 = |(3.1, 4)|·0.1.
         nodes.mass[0] = 2.0;
         nodes.active[0] = true;
+        nodes.find_active_runs();
         nodes.momentum[0] = [6.0, 8.0];
         nodes.force[0] = [4.0, 0.0];
         let d = (3.1f64 * 3.1 + 16.0).sqrt() * 0.1;
@@ -87,6 +79,7 @@ mod tests {
         assert!(!travels_too_far(&nodes, 0.1, d * 1.001));
         // Inactive nodes are not tested.
         nodes.active[0] = false;
+        nodes.find_active_runs();
         assert!(!travels_too_far(&nodes, 0.1, 0.0));
     }
 }

@@ -11,13 +11,12 @@ use crate::simulation::Clock;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Fills `velocity` with p_i/m_i (zero where m_i = 0).
+/// Sets `velocity` to p_i/m_i on the active nodes (zero where m_i = 0; zero already on the
+/// others).
 pub(crate) fn lumped_velocity<D: Dim>(nodes: &NodalFields<D>, velocity: &mut [D::Vector]) {
-    velocity
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(1024)
-        .for_each(|(i, v)| *v = nodes.velocity(i));
+    nodes
+        .active_runs
+        .update(velocity, |i, v| *v = nodes.velocity(i));
 }
 
 /// L_p = Σ_i v_i ⊗ G_ip (3×3, zero beyond D; axisymmetric analyses add the hoop rate

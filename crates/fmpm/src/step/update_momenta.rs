@@ -8,7 +8,6 @@ use crate::dim::{axpy, Dim};
 use crate::grid::NodalFields;
 use crate::model::ParticleUpdate;
 use crate::simulation::Clock;
-use rayon::prelude::*;
 
 /// Advances nodal momenta.
 #[doc(alias = "UpdateMomentaTask")]
@@ -19,12 +18,10 @@ pub fn update_momenta<D: Dim>(
     clock: &Clock,
 ) {
     let dt = clock.dt;
+    let force = &nodes.force;
     nodes
-        .momentum
-        .par_iter_mut()
-        .zip(nodes.force.par_iter())
-        .with_min_len(4096)
-        .for_each(|(p, f)| axpy::<D>(p, dt, f));
+        .active_runs
+        .update(&mut nodes.momentum, |i, p| axpy::<D>(p, dt, &force[i]));
     if update.order() <= 1 {
         bcs.impose_after_update(nodes, dt);
     }

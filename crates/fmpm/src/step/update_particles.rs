@@ -37,20 +37,15 @@ pub fn update_particles<D: Dim>(
         // v⁺ − aΔt. Both start the running total from v⁺.
         let dt = clock.dt;
         let xpic = matches!(update, ParticleUpdate::Xpic { .. });
-        scratch
-            .increment
-            .par_iter_mut()
-            .zip(scratch.velocity.par_iter())
-            .zip(scratch.acceleration.par_iter())
-            .with_min_len(4096)
-            .for_each(|((inc, v), a)| {
-                *inc = *v;
-                if xpic {
-                    for k in 0..D::N {
-                        inc[k] -= a[k] * dt;
-                    }
+        let (velocity, acceleration) = (&scratch.velocity, &scratch.acceleration);
+        nodes.active_runs.update(&mut scratch.increment, |i, inc| {
+            *inc = velocity[i];
+            if xpic {
+                for k in 0..D::N {
+                    inc[k] -= acceleration[i][k] * dt;
                 }
-            });
+            }
+        });
         full_mass_loop(
             order,
             shapes,
@@ -104,15 +99,13 @@ fn track_velocity_gradient<D: Dim>(
         });
 }
 
-/// v⁺_i = p⁺_i/m_i and a_i = f_i/m_i (zero where m_i = 0).
+/// v⁺_i = p⁺_i/m_i and a_i = f_i/m_i on the active nodes (zero where m_i = 0; zero already on
+/// the others).
 fn updated_lumped_velocity<D: Dim>(nodes: &NodalFields<D>, scratch: &mut NodalScratch<D>) {
-    scratch
-        .velocity
-        .par_iter_mut()
-        .zip(scratch.acceleration.par_iter_mut())
-        .enumerate()
-        .with_min_len(1024)
-        .for_each(|(i, (v, a))| {
+    nodes.active_runs.update2(
+        &mut scratch.velocity,
+        &mut scratch.acceleration,
+        |i, v, a| {
             let m = nodes.mass[i];
             if m != 0.0 {
                 let inv_m = 1.0 / m;
@@ -124,5 +117,6 @@ fn updated_lumped_velocity<D: Dim>(nodes: &NodalFields<D>, scratch: &mut NodalSc
                 *v = D::Vector::default();
                 *a = D::Vector::default();
             }
-        });
+        },
+    );
 }

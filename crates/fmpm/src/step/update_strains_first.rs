@@ -6,7 +6,7 @@ use super::strain_update::{lumped_velocity, StrainPass};
 use crate::bcs::GridBcs;
 use crate::dim::Dim;
 use crate::error::RunError;
-use crate::grid::{par_copy, NodalFields};
+use crate::grid::NodalFields;
 use crate::materials::Material;
 use crate::model::{ParticleUpdate, StrainUpdate};
 use crate::particles::ParticleSet;
@@ -62,7 +62,9 @@ pub(super) fn strain_pass_velocity<D: Dim>(
     lumped_velocity(nodes, &mut scratch.velocity);
     if let ParticleUpdate::Fmpm { order } = update {
         if order > 1 {
-            par_copy(&mut scratch.increment, &scratch.velocity);
+            nodes
+                .active_runs
+                .copy(&mut scratch.increment, &scratch.velocity);
             full_mass_loop(
                 order,
                 shapes,

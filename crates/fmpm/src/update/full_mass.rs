@@ -15,7 +15,6 @@ use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::{line_nodes, with_window_width, ShapeBuffers};
 use crate::simulation::NodalScratch;
-use rayon::prelude::*;
 
 /// Runs orders 2..=`order` of the loop. On entry `scratch.increment` holds Δv(1) and
 /// `scratch.velocity` the running sum; on exit `scratch.velocity` holds the result.
@@ -38,10 +37,8 @@ pub(crate) fn full_mass_loop<D: Dim>(
         ..
     } = scratch;
     // The correction is zero here: allocated zero, and each order's node pass below leaves it
-    // zero, so no pass is spent clearing it. The node passes skip the inactive nodes, which
-    // most of a grid around the bodies is (80% of the benchmark grids' nodes): no particle
-    // includes them, so their mass, seed velocity (p/m read as 0 where m = 0), increments and
-    // correction (zero weights add ±0 to +0) are all zero and stay so.
+    // zero, so no pass is spent clearing it. The node passes visit the active nodes only
+    // (every field is zero elsewhere, `ActiveRuns`).
     debug_assert!(correction.iter().all(|q| *q == D::Vector::default()));
     for order_k in 2..=order {
         // For each particle, w_p = Σ_j S_pj Δv_j, then q_i += M_p S_pi w_p: one pass over the
@@ -97,16 +94,9 @@ pub(crate) fn full_mass_loop<D: Dim>(
         // One pass over the active nodes: add the previous increment (already BC-zeroed) to
         // the sum, then Δv ← Δv − q/m, leaving q zeroed for the next order.
         let add_previous = order_k > 2;
-        total
-            .par_iter_mut()
-            .zip(increment.par_iter_mut())
-            .zip(correction.par_iter_mut())
-            .enumerate()
-            .with_min_len(4096)
-            .for_each(|(i, ((t, dv), q_i))| {
-                if !nodes.active[i] {
-                    return;
-                }
+        nodes
+            .active_runs
+            .update3(total, increment, correction, |i, t, dv, q_i| {
                 if add_previous {
                     axpy::<D>(t, 1.0, dv);
                 }
@@ -118,16 +108,10 @@ pub(crate) fn full_mass_loop<D: Dim>(
         bcs.zero_increment(nodes, increment, reaction_dt);
     }
     if order > 1 {
-        total
-            .par_iter_mut()
-            .zip(increment.par_iter())
-            .enumerate()
-            .with_min_len(4096)
-            .for_each(|(i, (t, dv))| {
-                if nodes.active[i] {
-                    axpy::<D>(t, 1.0, dv);
-                }
-            });
+        let increment: &[D::Vector] = increment;
+        nodes
+            .active_runs
+            .update(total, |i, t| axpy::<D>(t, 1.0, &increment[i]));
     }
 }
 
@@ -201,6 +185,7 @@ mod tests {
             &mut s.particles,
             &s.grid,
             &mut s.nodes,
+            &mut s.scratch,
             &mut s.shapes,
             &mut s.scatter,
             &mut s.bcs,

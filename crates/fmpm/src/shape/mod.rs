@@ -430,19 +430,54 @@ pub(crate) fn natural_coordinates_batch<D: Dim>(
 ) -> Option<(F64x8, F64x8, F64x8)> {
     let c = F64x8::splat;
     let (min, h, inv_h) = (c(grid.min[a]), c(grid.h[a]), c(grid.inv_h[a]));
-    let u = (x - min) / h;
-    let inside = c(0.0).le(u) & !x.gt(c(grid.max[a]));
-    if !inside.all() {
-        return None;
-    }
-    // min(trunc(u), cells − 1) as a float is the index `regular_cell_of` converts to an integer
-    // (u ≥ 0 and not NaN here).
-    let cell = u.trunc().min(c((grid.cells[a] - 1) as f64));
+    let cell = cell_indices_batch(grid, a, x)?;
     let lo = min + cell * h;
     let hi = min + (cell + c(1.0)) * h;
     let xi = (c(2.0) * x - lo - hi) * inv_h;
     let ell = c(2.0) * half * inv_h;
     Some((cell, xi, ell))
+}
+
+/// The indices along axis `a` of the regular-grid cells holding [`BATCH`] particles at
+/// coordinates `x`, as floats: the index [`RegularGrid::regular_cell_of`] converts to an
+/// integer, with the same arithmetic; `None` when any of them lies outside the grid.
+#[inline(always)]
+fn cell_indices_batch<D: Dim>(grid: &RegularGrid<D>, a: usize, x: F64x8) -> Option<F64x8> {
+    let c = F64x8::splat;
+    let u = (x - c(grid.min[a])) / c(grid.h[a]);
+    let inside = c(0.0).le(u) & !x.gt(c(grid.max[a]));
+    // min(trunc(u), cells − 1) (u ≥ 0 and not NaN once inside).
+    inside
+        .all()
+        .then(|| u.trunc().min(c((grid.cells[a] - 1) as f64)))
+}
+
+/// The cell numbers of [`BATCH`] particles at `position` on a regular grid, as
+/// [`RegularGrid::regular_cell_of`] and [`RegularGrid::cell_number`] give them; `None` unless
+/// every particle lies in an interior cell (not in the border ring) and, with
+/// `positive_x`, at x > 0 ("Reset Elements" then takes them one by one).
+pub(crate) fn interior_cells_batch<D: Dim>(
+    grid: &RegularGrid<D>,
+    position: &[D::Vector],
+    positive_x: bool,
+) -> Option<[u32; BATCH]> {
+    let c = F64x8::splat;
+    let mut number = c(0.0);
+    for a in 0..D::N {
+        let x = F64x8::from_array(std::array::from_fn(|i| position[i][a]));
+        if positive_x && a == 0 && !x.gt(c(0.0)).all() {
+            return None;
+        }
+        let cell = cell_indices_batch(grid, a, x)?;
+        // Interior: 0 < index < cells − 1.
+        if !(c(0.0).lt(cell) & cell.lt(c((grid.cells[a] - 1) as f64))).all() {
+            return None;
+        }
+        // Exact: cell numbers lie far below 2^53.
+        number = number + cell * c(grid.cell_stride[a] as f64);
+    }
+    let number = number.to_array();
+    Some(std::array::from_fn(|i| number[i] as u32))
 }
 
 /// S_ip = Π_a s_a and G_ip,a = (ds_a/dξ)·scale_a·Π_{b≠a} s_b over the included nodes of every

@@ -399,3 +399,81 @@ fn tartan_gimp_is_the_particle_average_of_hats_on_unequal_cells() {
         }
     }
 }
+
+/// The per-particle rule of "Reset Elements" for one position: the cell number when the
+/// particle lies in an interior cell (and at x > 0 with `positive_x`).
+fn interior_cell<D: Dim>(g: &RegularGrid<D>, x: &D::Vector, positive_x: bool) -> Option<u32> {
+    g.regular_cell_of(x)
+        .filter(|c| !g.is_edge_cell(c) && !(positive_x && x[0] <= 0.0))
+        .map(|c| g.cell_number(&c) as u32)
+}
+
+fn check_interior_cells<D: Dim>() {
+    // Interior cells on both sides of x = 0, for the x > 0 rule.
+    let axes = (0..D::N)
+        .map(|a| AxisSpec::with_cell_size(-5.0, 5.0, 1.0 + 0.25 * a as f64))
+        .collect();
+    let g = RegularGrid::<D>::new(&GridSpec::regular(axes, 1.0)).unwrap();
+    // Coordinates from below the grid to beyond it, through the border ring, exact cell edges
+    // (node coordinates) and the grid's ends.
+    let along = |a: usize, k: usize| {
+        let (lo, hi) = (g.min[a], g.max[a]);
+        match k % 9 {
+            0 => lo - 0.5 * g.h[a],
+            1 => lo,
+            2 => lo + 0.5 * g.h[a],
+            3 => hi,
+            4 => hi + 0.1,
+            5 => lo + 2.0 * g.h[a],
+            // Interior, on both sides of 0.
+            6 => 0.3 * g.h[a],
+            7 => 2.2 * g.h[a],
+            _ => -1.7 * g.h[a],
+        }
+    };
+    let mut batches = 0;
+    for positive_x in [false, true] {
+        for group in 0..400 {
+            let positions: Vec<D::Vector> = (0..BATCH)
+                .map(|i| {
+                    let mut x = D::Vector::default();
+                    for a in 0..D::N {
+                        // Most groups all-interior, some with one particle elsewhere.
+                        let k = if group % 4 == 0 {
+                            group * 7 + i * 3 + a
+                        } else {
+                            6 + i % 2
+                        };
+                        x[a] = along(a, k);
+                    }
+                    // One particle at x ≤ 0, in the last cell or in the first.
+                    match (group % 5, i) {
+                        (1, 3) if positive_x => x[0] = -0.25 * g.h[0],
+                        (2, 5) => x[D::N - 1] = along(D::N - 1, 3),
+                        (3, 6) => x[0] = along(0, 2),
+                        _ => {}
+                    }
+                    x
+                })
+                .collect();
+            let each: Vec<Option<u32>> = positions
+                .iter()
+                .map(|x| interior_cell(&g, x, positive_x))
+                .collect();
+            let expected = each.iter().all(Option::is_some).then(|| {
+                let numbers: Vec<u32> = each.iter().map(|c| c.unwrap()).collect();
+                <[u32; BATCH]>::try_from(numbers).unwrap()
+            });
+            batches += usize::from(expected.is_some());
+            assert_eq!(interior_cells_batch(&g, &positions, positive_x), expected);
+        }
+    }
+    // Both outcomes occur.
+    assert!(batches > 100 && batches < 800, "{batches} groups inside");
+}
+
+#[test]
+fn batched_interior_cells_match_the_per_particle_lookup() {
+    check_interior_cells::<D2>();
+    check_interior_cells::<D3>();
+}

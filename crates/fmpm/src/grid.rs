@@ -414,11 +414,8 @@ impl ActiveRuns {
     pub fn rebuild(&mut self, active: &[bool]) {
         self.runs.clear();
         let mut i = 0;
-        while let Some(start) = active[i..].iter().position(|&a| a).map(|k| i + k) {
-            let end = active[start..]
-                .iter()
-                .position(|&a| !a)
-                .map_or(active.len(), |k| start + k);
+        while let Some(start) = next_with(active, i, true) {
+            let end = next_with(active, start, false).unwrap_or(active.len());
             self.runs.push((start as u32, end as u32));
             i = end;
         }
@@ -503,6 +500,22 @@ impl ActiveRuns {
     pub fn fill<T: Copy + Send + Sync>(&self, v: &mut [T], value: T) {
         self.update(v, |_, x| *x = value);
     }
+}
+
+/// The first index from `from` on where `flags` holds `value`, skipping eight flags at a time
+/// where none does (runs and gaps are tens to hundreds of nodes long).
+fn next_with(flags: &[bool], from: usize, value: bool) -> Option<usize> {
+    // Eight flags with none equal to `value`: all 0 bytes, or all 1 bytes.
+    let other = if value { 0 } else { u64::from_ne_bytes([1; 8]) };
+    let mut i = from;
+    while let Some(eight) = flags.get(i..i + 8) {
+        let word = u64::from_ne_bytes(std::array::from_fn(|k| u8::from(eight[k])));
+        if word != other {
+            break;
+        }
+        i += 8;
+    }
+    flags[i..].iter().position(|&f| f == value).map(|k| i + k)
 }
 
 /// Runs per parallel task of the nodal passes (a 2D run holds about 120 nodes, a 3D one 24).
@@ -595,6 +608,12 @@ mod tests {
             vec![(0, 1), (2, 4), (6, 7)]
         );
         assert_eq!(runs_of(&[0, 1, 1, 0]), vec![(1, 3)]);
+        // Runs and gaps of 1 to 40 flags, across the eight-flag words.
+        let mut long = Vec::new();
+        for k in 0..200 {
+            long.extend(std::iter::repeat_n((k % 2) as u8, 1 + (k * 37) % 40));
+        }
+        assert_eq!(runs_of(&long).len(), 100);
         // The passes touch the runs only.
         let active = [false, true, true, false, true];
         let mut runs = ActiveRuns::default();

@@ -3,46 +3,31 @@
 //! grid changes the active set every few steps; after every step each array must hold +0 (the
 //! bits of 0.0) off the active runs, and the runs must be those of the active flags.
 
+mod common;
+
+use common::{advance, body, grid, linear_elastic};
 use fmpm::model::*;
 use fmpm::{Dim, Simulation, D2, D3};
 
 /// One disk (sphere) moving fast across the grid under gravity, with `update`.
 fn moving_body(dims: usize, update: ParticleUpdate) -> Model {
-    let axis = |hi: f64| AxisSpec::with_cell_size(0.0, hi, 1.0);
-    let (analysis, axes) = if dims == 2 {
-        (Analysis::PlaneStrain, vec![axis(30.0), axis(16.0)])
-    } else {
-        (Analysis::ThreeD, vec![axis(20.0), axis(10.0), axis(10.0)])
-    };
-    let mut m = Model::new(analysis, GridSpec::regular(axes, 1.0));
-    m.materials.push(MaterialSpec::LinearElastic(LinearElastic {
-        name: "a".into(),
-        rho: 1.5e-3,
-        e: 1e6,
-        nu: 0.3,
-        alpha: 0.0,
-    }));
-    let geometry = if dims == 2 {
-        Geometry::Oval {
+    let (analysis, limits, geometry) = if dims == 2 {
+        let disk = Geometry::Oval {
             min: [3.0, 3.0],
             max: [11.0, 11.0],
-        }
+        };
+        (Analysis::PlaneStrain, vec![(0.0, 30.0), (0.0, 16.0)], disk)
     } else {
-        Geometry::Sphere {
+        let sphere = Geometry::Sphere {
             min: [3.0, 2.0, 2.0],
             max: [8.0, 7.0, 7.0],
-        }
+        };
+        let limits = vec![(0.0, 20.0), (0.0, 10.0), (0.0, 10.0)];
+        (Analysis::ThreeD, limits, sphere)
     };
-    m.regions.push(MaterialRegion::Body(Body {
-        material: 0,
-        angle: 0.0,
-        thickness: None,
-        velocity: [8_000.0, 2_000.0, 0.0],
-        velocity_functions: [None, None, None],
-        temperature: 0.0,
-        points_per_cell: None,
-        shapes: vec![BodyShape::Region(Region::new(geometry))],
-    }));
+    let mut m = Model::new(analysis, grid(&limits, 1.0));
+    m.materials.push(linear_elastic("a", 1.5e-3, 1e6, 0.3));
+    m.regions.push(body(0, geometry, [8_000.0, 2_000.0, 0.0]));
     m.gravity = [0.0, -9.81e6, 0.0];
     m.method.shape = ShapeFunction::UGimp;
     if update != ParticleUpdate::Flip {
@@ -60,8 +45,7 @@ fn check<D: Dim>(update: ParticleUpdate) {
     let mut changes = 0;
     let mut last_active = Vec::new();
     for step in 0..40 {
-        fmpm::step::step(&mut sim).unwrap();
-        sim.clock.time += sim.clock.dt;
+        advance(&mut sim);
         let (nodes, scratch) = (&sim.nodes, &sim.scratch);
         let active: Vec<usize> = nodes.active_runs.nodes().collect();
         let flagged: Vec<usize> = (0..nodes.active.len())

@@ -588,6 +588,8 @@ impl<D: Dim> NodalFields<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dim::{D2, D3};
+    use crate::model::AxisSpec;
 
     #[test]
     fn active_runs_are_the_maximal_runs_of_active_flags() {
@@ -622,8 +624,6 @@ mod tests {
         runs.update(&mut v, |i, x| *x = 10 + i as u32);
         assert_eq!(v, [0, 11, 12, 0, 14]);
     }
-    use crate::dim::{D2, D3};
-    use crate::model::AxisSpec;
 
     fn two_disks_grid() -> RegularGrid<D2> {
         RegularGrid::new(&GridSpec::regular(

@@ -54,9 +54,10 @@ fn tile_index(a: usize, i: usize, spans_x: bool) -> usize {
 }
 
 /// How many visits ahead [`ScatterPlan::for_each_prefetching`] asks for a particle's data,
-/// on grids whose tiles do not span x (8, 16, 32 and 64 measured on the 3D FMPM particle pass:
-/// −12%, −20%, −15%, −15%). Strips, whose particles are long runs in memory order, gain
-/// nothing from it (2D FMPM(4) +4%) and visit without it.
+/// on grids whose tiles do not span x (8, 16, 32 and 64 tried on the 3D FMPM particle pass;
+/// 16 best). Side by side over two sittings: 3D mass scatter −7 to −17%, force scatter −19 to
+/// −33%, FMPM particle pass −5 to −20%. Strips, whose particles are long runs in memory
+/// order, gain nothing from it (2D FMPM(4) +4%) and visit without it.
 pub const PREFETCH_AHEAD: usize = 16;
 
 /// Particle counts below which [`ScatterPlan::for_each`] runs on one thread.

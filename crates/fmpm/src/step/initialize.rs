@@ -14,8 +14,9 @@ use crate::scatter::ScatterPlan;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, Method, NodalScratch};
 
-/// Zeroes nodal fields and scratch, fills the shape buffers, groups the particles for the parallel
-/// scatters, sets loads and BC values for time `clock.time`.
+/// Zeroes the nodal fields and scratch on the last step's active nodes, fills the shape
+/// buffers, groups the particles for the parallel scatters, sets loads and BC values for time
+/// `clock.time`.
 ///
 /// Fails when a CPDI particle domain node has left the grid.
 #[doc(alias = "Initialize")]

@@ -1,7 +1,7 @@
 //! Deterministic parallel scatter from particles to nodes.
 //!
 //! Particles are grouped by tile: blocks of [`TILE_X`] cells along x (in 2D, on grids tall
-//! enough, the whole grid: [`spans_x`]) and [`TILE`] along the other axes. The tiles are
+//! enough, the whole grid: `spans_x`) and [`TILE`] along the other axes. The tiles are
 //! long in x because particles are generated, and so stored, with x
 //! running fastest: a long tile's particles are a few long runs of consecutive particles, so
 //! a scatter in tile order reads the particle arrays almost in memory order (32-cell tiles
@@ -23,7 +23,7 @@ use std::marker::PhantomData;
 pub const TILE: usize = 4;
 
 /// Tile width in cells along x (16 to 128 measured alike; 32 leaves many tiles per colour
-/// for the threads), where the tiles do not span the grid ([`spans_x`]).
+/// for the threads), where the tiles do not span the grid (`spans_x`).
 pub const TILE_X: usize = 32;
 
 /// Tiles per colour along y from which 2D tiles span the whole grid along x.

@@ -11,6 +11,9 @@
 //!    few percent of FLIP.
 //! 3. Scheduling: PeriodicXPIC every N steps runs FMPM on steps N, 2N, … (verbose notices).
 
+mod common;
+
+use common::every_step;
 use fmpm::function::UserFunction;
 use fmpm::model::*;
 use fmpm::{Simulation, D2};
@@ -46,17 +49,6 @@ fn rect_body(
         points_per_cell: None,
         shapes: vec![BodyShape::Region(Region::new(Geometry::Rect { min, max }))],
     })
-}
-
-fn every_step(update: ParticleUpdate) -> Vec<CustomTask> {
-    match update {
-        ParticleUpdate::Flip => vec![],
-        u => vec![CustomTask::PeriodicXpic(PeriodicXpic {
-            update: u,
-            schedule: XpicSchedule::Steps(1),
-            verbose: false,
-        })],
-    }
 }
 
 fn momentum(sim: &Simulation<D2>) -> [f64; 2] {

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{advance, body, grid, linear_elastic};
+use common::{advance, body, every_step, grid, linear_elastic};
 use fmpm::model::*;
 use fmpm::{Dim, Simulation, D2, D3};
 
@@ -30,13 +30,7 @@ fn moving_body(dims: usize, update: ParticleUpdate) -> Model {
     m.regions.push(body(0, geometry, [8_000.0, 2_000.0, 0.0]));
     m.gravity = [0.0, -9.81e6, 0.0];
     m.method.shape = ShapeFunction::UGimp;
-    if update != ParticleUpdate::Flip {
-        m.custom_tasks = vec![CustomTask::PeriodicXpic(PeriodicXpic {
-            update,
-            schedule: XpicSchedule::Steps(1),
-            verbose: false,
-        })];
-    }
+    m.custom_tasks = every_step(update);
     m
 }
 

@@ -3,6 +3,9 @@
 //! for FLIP and for FMPM(3), in 2D and 3D. The scatters to the grid follow a fixed tile order
 //! (`fmpm::scatter`) and every other stage is per particle or per node.
 
+mod common;
+
+use common::every_step;
 use fmpm::model::*;
 use fmpm::{Dim, Simulation, D2, D3};
 
@@ -67,13 +70,7 @@ fn impact_model(dims: usize, update: ParticleUpdate, height: f64) -> Model {
         }));
     }
     m.method.shape = ShapeFunction::UGimp;
-    if update != ParticleUpdate::Flip {
-        m.custom_tasks = vec![CustomTask::PeriodicXpic(PeriodicXpic {
-            update,
-            schedule: XpicSchedule::Steps(1),
-            verbose: false,
-        })];
-    }
+    m.custom_tasks = every_step(update);
     m
 }
 

@@ -8,6 +8,9 @@
 //! only the lumped projection and dissipates nearly all of the spin. Measured: total energy after
 //! 200 steps relative to its initial value.
 
+mod common;
+
+use common::every_step;
 use fmpm::function::UserFunction;
 use fmpm::model::*;
 use fmpm::{Simulation, D2};
@@ -50,13 +53,7 @@ fn spinning_disk(track: bool, update: ParticleUpdate) -> f64 {
     }));
     m.method.shape = ShapeFunction::B2Spline;
     m.method.track_velocity_gradient = track;
-    if update != ParticleUpdate::Flip {
-        m.custom_tasks = vec![CustomTask::PeriodicXpic(PeriodicXpic {
-            update,
-            schedule: XpicSchedule::Steps(1),
-            verbose: false,
-        })];
-    }
+    m.custom_tasks = every_step(update);
     let mut sim = Simulation::<D2>::new(&m).unwrap();
     let ke = |sim: &Simulation<D2>| {
         let p = &sim.particles;

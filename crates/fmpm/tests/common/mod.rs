@@ -4,8 +4,9 @@
 
 use fmpm::function::UserFunction;
 use fmpm::model::{
-    AxisSpec, BcDirection, BcStyle, Body, BodyShape, Geometry, GridSpec, LinearElastic,
-    MaterialRegion, MaterialSpec, NodeSelector, Region, VelocityBc,
+    AxisSpec, BcDirection, BcStyle, Body, BodyShape, CustomTask, Geometry, GridSpec, LinearElastic,
+    MaterialRegion, MaterialSpec, NodeSelector, ParticleUpdate, PeriodicXpic, Region, VelocityBc,
+    XpicSchedule,
 };
 use fmpm::{Dim, Simulation};
 
@@ -85,6 +86,18 @@ pub fn function_velocity(geometry: Geometry, direction: BcDirection, text: &str)
             value_scale: 1.0,
         },
         id: 0,
+    }
+}
+
+/// The custom tasks that run `update` on every step (none for FLIP, the default).
+pub fn every_step(update: ParticleUpdate) -> Vec<CustomTask> {
+    match update {
+        ParticleUpdate::Flip => vec![],
+        update => vec![CustomTask::PeriodicXpic(PeriodicXpic {
+            update,
+            schedule: XpicSchedule::Steps(1),
+            verbose: false,
+        })],
     }
 }
 

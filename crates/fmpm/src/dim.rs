@@ -42,6 +42,9 @@ pub trait Dim: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
 
     /// The vector with the first `N` entries of `v` (the rest is ignored).
     fn from3(v: [f64; 3]) -> Self::Vector;
+    /// `v` as three-component vectors in 3D, `None` in 2D: lets generic code take a 3D-only
+    /// path (the four-lane 3D gathers) without a cast.
+    fn as_3d(v: &[Self::Vector]) -> Option<&[[f64; 3]]>;
     /// The vector padded with zeros to three components.
     fn to3(v: &Self::Vector) -> [f64; 3] {
         let mut out = [0.0; 3];
@@ -65,6 +68,9 @@ impl Dim for D2 {
     fn from3(v: [f64; 3]) -> [f64; 2] {
         [v[0], v[1]]
     }
+    fn as_3d(_: &[[f64; 2]]) -> Option<&[[f64; 3]]> {
+        None
+    }
 }
 
 impl Dim for D3 {
@@ -73,6 +79,9 @@ impl Dim for D3 {
     type Index = [usize; 3];
     fn from3(v: [f64; 3]) -> [f64; 3] {
         v
+    }
+    fn as_3d(v: &[[f64; 3]]) -> Option<&[[f64; 3]]> {
+        Some(v)
     }
 }
 

@@ -50,6 +50,7 @@ pub mod function;
 pub mod generation;
 pub mod global;
 pub mod grid;
+pub(crate) mod lanes;
 pub mod materials;
 pub mod model;
 pub mod particles;

@@ -9,7 +9,7 @@
 //!
 //! Bardenhagen & Kober, CMES 5, 477–496 (2004) for the GIMP averaging; `nairnmpm-behaviour.md` §4.
 
-use super::lanes::{select, sign, Lanes};
+use crate::lanes::{select, sign, Lanes};
 
 /// (s, ds/dt), or `None` outside the support.
 #[cfg(test)]

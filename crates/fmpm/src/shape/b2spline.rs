@@ -8,7 +8,7 @@
 //! method", IJNME 76, 922–948 (2008); `nairnmpm-behaviour.md` §4.
 
 /// (s, ds/dt), or `None` outside the support.
-use super::lanes::{select, Lanes};
+use crate::lanes::{select, Lanes};
 
 #[inline(always)]
 pub fn weight(t: f64) -> Option<(f64, f64)> {

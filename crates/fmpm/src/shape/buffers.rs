@@ -19,13 +19,13 @@
 //! so a stage forms its per-particle factors once per line and spends two multiply-adds per
 //! component and node instead of D + 1 (35% off the 3D force scatter).
 
-use super::lanes::{F64x8, Lanes};
 use super::{
     axisymmetric, cpdi, natural_coordinates, natural_coordinates_batch, particle_shape,
     DomainLeftGrid, DomainNodeOutside, ParticleDomain, ShapeOptions, BATCH,
 };
 use crate::dim::Dim;
 use crate::grid::RegularGrid;
+use crate::lanes::{F64x8, Lanes};
 use crate::model::ShapeFunction;
 use crate::particles::ParticleSet;
 use crate::prefetch::prefetch;
@@ -127,7 +127,7 @@ impl<'a, D: Dim> Lines<'a, D> {
     pub fn of(&self, p: usize) -> LinesOf<'a, D> {
         let sep = self.separable;
         let (y, z) = sep.line_ranges::<D>(p);
-        LinesOf {
+        let mut lines = LinesOf {
             separable: sep,
             rows: &sep.rows[p * D::N..(p + 1) * D::N],
             base: sep.base[p] as usize,
@@ -136,8 +136,13 @@ impl<'a, D: Dim> Lines<'a, D> {
             y,
             z_end: z.end,
             x_mask: sep.included[p][0],
+            plane: PlaneOfLines::default(),
             _dim: std::marker::PhantomData,
+        };
+        if D::N == 3 {
+            lines.start_3d();
         }
+        lines
     }
 }
 
@@ -152,7 +157,82 @@ pub struct LinesOf<'a, D: Dim> {
     iz: usize,
     z_end: usize,
     x_mask: u8,
+    /// 3D only: the current z plane.
+    plane: PlaneOfLines,
     _dim: std::marker::PhantomData<D>,
+}
+
+/// What the lines of a 3D window's current z plane share: s_z and ds_z, read once per plane,
+/// and the first node of the next line, one y stride on per line.
+///
+/// 2D windows (one plane) keep the plain form of [`LinesOf::next`]: giving them this one made
+/// the B2GIMP strain passes 10% slower, while in 3D it takes 3–6% off every stage that walks
+/// the lines (9 per window for uGIMP).
+#[derive(Debug, Clone, Default)]
+struct PlaneOfLines {
+    /// First node of the next line.
+    next_first: usize,
+    /// First node of the plane's first line.
+    plane_first: usize,
+    y_stride: usize,
+    z_stride: usize,
+    sz: f64,
+    dsz: f64,
+}
+
+impl<'a, D: Dim> LinesOf<'a, D> {
+    /// Sets up the first plane (3D).
+    #[inline(always)]
+    fn start_3d(&mut self) {
+        let stride = self.separable.node_stride;
+        self.plane = PlaneOfLines {
+            plane_first: self.base + self.iz * stride[2] + self.y.start * stride[1],
+            y_stride: stride[1],
+            z_stride: stride[2],
+            ..PlaneOfLines::default()
+        };
+        self.enter_plane();
+    }
+
+    /// Starts the lines of plane `iz`.
+    #[inline(always)]
+    fn enter_plane(&mut self) {
+        let (plane, z) = (&mut self.plane, &self.rows[2 % D::N]);
+        plane.next_first = plane.plane_first;
+        // Window indices are below the width (≤ 4); the mask only spares a bounds check.
+        (plane.sz, plane.dsz) = (z.s[self.iz & 3], z.ds[self.iz & 3]);
+    }
+
+    /// [`Iterator::next`] in 3D.
+    #[inline(always)]
+    fn next_3d(&mut self) -> Option<NodeLine<'a>> {
+        if self.iz >= self.z_end {
+            return None;
+        }
+        let (rows, plane) = (self.rows, &mut self.plane);
+        let (sy, dsy) = (rows[1].s[self.iy & 3], rows[1].ds[self.iy & 3]);
+        let line = NodeLine {
+            first: plane.next_first,
+            width: self.separable.width,
+            s: &rows[0].s,
+            ds: &rows[0].ds,
+            syz: sy * plane.sz,
+            dsy_sz: dsy * plane.sz,
+            sy_dsz: sy * plane.dsz,
+            x_mask: self.x_mask,
+        };
+        self.iy += 1;
+        plane.next_first += plane.y_stride;
+        if self.iy == self.y.end {
+            self.iy = self.y.start;
+            self.iz += 1;
+            plane.plane_first += plane.z_stride;
+            if self.iz < self.z_end {
+                self.enter_plane();
+            }
+        }
+        Some(line)
+    }
 }
 
 impl<'a, D: Dim> Iterator for LinesOf<'a, D> {
@@ -160,16 +240,15 @@ impl<'a, D: Dim> Iterator for LinesOf<'a, D> {
 
     #[inline(always)]
     fn next(&mut self) -> Option<NodeLine<'a>> {
+        if D::N == 3 {
+            return self.next_3d();
+        }
         if self.iz >= self.z_end {
             return None;
         }
         let (iy, iz, rows, sep) = (self.iy, self.iz, self.rows, self.separable);
         // In 2D s_z = 1 and ds_z = 0 (the one z "line" is iz = 0).
-        let (sz, dsz) = if D::N == 3 {
-            (rows[2 % D::N].s[iz], rows[2 % D::N].ds[iz])
-        } else {
-            (1.0, 0.0)
-        };
+        let (sz, dsz) = (1.0, 0.0);
         let (sy, dsy) = (rows[1].s[iy], rows[1].ds[iy]);
         self.iy += 1;
         if self.iy == self.y.end {
@@ -706,6 +785,32 @@ pub(crate) mod tests {
             });
         }
         (grid, pts)
+    }
+
+    /// Separable 3D buffers of `family` over [`scattered_particles`], and a nodal vector
+    /// field (components varying from node to node) that ends at the farthest node a window
+    /// line reaches: the lines there exercise the four-lane gathers' field-end path.
+    pub(crate) fn three_d_lines_and_field(
+        family: ShapeFunction,
+    ) -> (ShapeBuffers<D3>, usize, Vec<[f64; 3]>) {
+        let (grid, pts) = scattered_particles::<D3>(60);
+        let mut shapes = ShapeBuffers::with_layout(family, &grid, pts.len(), false, true);
+        shapes.compute(family.into(), &grid, &pts).unwrap();
+        let lines = shapes.lines().expect("separable buffers");
+        let end = (0..pts.len())
+            .flat_map(|p| lines.of(p).map(|line| line.first + line.width))
+            .max()
+            .unwrap();
+        let field = (0..end)
+            .map(|i| {
+                [
+                    (i % 7) as f64 - 3.0,
+                    (i % 5) as f64 * 0.5,
+                    (i % 3) as f64 + 0.25,
+                ]
+            })
+            .collect();
+        (shapes, pts.len(), field)
     }
 
     fn check<D: Dim>(family: ShapeFunction) {

@@ -4,7 +4,7 @@
 //! included (even with S = 0). Sulsky, Chen & Schreyer, CMAME 118, 179–196 (1994);
 //! `nairnmpm-behaviour.md` §4.
 
-use super::lanes::Lanes;
+use crate::lanes::Lanes;
 
 /// (s, ds/dξ) for the node at natural coordinate `node` (±1), of one particle or eight.
 #[inline(always)]

@@ -22,7 +22,6 @@ mod b2spline;
 mod buffers;
 mod classic;
 pub mod cpdi;
-mod lanes;
 mod lcpdi;
 mod qcpdi;
 pub mod tartan_gimp;
@@ -30,11 +29,11 @@ mod ugimp;
 
 use crate::dim::Dim;
 use crate::grid::RegularGrid;
+use crate::lanes::{F64x8, Lanes, Mask8};
 use crate::model::ShapeFunction;
-use lanes::{F64x8, Lanes, Mask8};
 
 #[cfg(test)]
-pub(crate) use buffers::tests::scattered_particles;
+pub(crate) use buffers::tests::{scattered_particles, three_d_lines_and_field};
 
 /// The tensor-product families (the separable layout's), for tests that run each.
 #[cfg(test)]

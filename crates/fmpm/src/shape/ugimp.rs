@@ -9,7 +9,7 @@
 //! Bardenhagen & Kober, "The generalized interpolation material point method", CMES 5,
 //! 477–496 (2004); `nairnmpm-behaviour.md` §4.
 
-use super::lanes::{select, sign, Lanes};
+use crate::lanes::{select, sign, Lanes};
 
 /// (s, ds/dt), or `None` when the node is outside the support (the tests' reference form).
 #[cfg(test)]

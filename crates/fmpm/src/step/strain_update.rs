@@ -4,6 +4,7 @@
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
+use crate::lanes::{F64x4, LineVectors};
 use crate::materials::{Material, PointState};
 use crate::particles::ParticleSet;
 use crate::shape::{with_window_width, Lines, ShapeBuffers};
@@ -64,6 +65,34 @@ fn velocity_gradient_on_lines<D: Dim>(
         }
     }
     l
+}
+
+/// [`velocity_gradient_on_lines`] in 3D, each node's velocity in one four-lane register
+/// ([`F64x4`]): the same products and sums on the three lanes that count.
+#[inline(always)]
+fn velocity_gradient_3d<D: Dim>(
+    lines: &Lines<'_, D>,
+    width: usize,
+    p: usize,
+    velocity: &[[f64; 3]],
+) -> [[f64; 3]; 3] {
+    let zero = F64x4::splat(0.0);
+    // Column j of L: Σ_lines (b, a, a) × (s_yz, ds_y s_z, s_y ds_z)_j, lanes the components.
+    let mut column = [zero; 3];
+    for line in lines.of(p) {
+        let (mut a, mut b) = (zero, zero);
+        let nodes = LineVectors::new(velocity, line.first, width);
+        for k in 0..width {
+            let v = nodes.node(k);
+            a = a.add_product(v, F64x4::splat(line.s[k]));
+            b = b.add_product(v, F64x4::splat(line.ds[k]));
+        }
+        column[0] = column[0].add_product(b, F64x4::splat(line.syz));
+        column[1] = column[1].add_product(a, F64x4::splat(line.dsy_sz));
+        column[2] = column[2].add_product(a, F64x4::splat(line.sy_dsz));
+    }
+    let [gx, gy, gz] = column.map(F64x4::xyz);
+    std::array::from_fn(|c| [gx[c], gy[c], gz[c]])
 }
 
 /// [`velocity_gradient`] on listed buffers.
@@ -181,9 +210,14 @@ impl<D: Dim> StrainPass<'_, D> {
             Some(lines) if D::N == 2 => with_window_width!(lines.width(), W => {
                 self.run_with(particles, |p| velocity_gradient_on_lines(&lines, W, p, velocity))
             }),
-            Some(lines) => self.run_with(particles, |p| {
-                velocity_gradient_on_lines(&lines, lines.width(), p, velocity)
-            }),
+            Some(lines) => match D::as_3d(velocity) {
+                Some(velocity) => self.run_with(particles, |p| {
+                    velocity_gradient_3d(&lines, lines.width(), p, velocity)
+                }),
+                None => self.run_with(particles, |p| {
+                    velocity_gradient_on_lines(&lines, lines.width(), p, self.velocity)
+                }),
+            },
             None => self.run_with(particles, |p| {
                 velocity_gradient_listed(self.shapes, p, velocity)
             }),
@@ -233,5 +267,28 @@ impl<D: Dim> StrainPass<'_, D> {
                 }
             });
         self.outcome(first_bad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shape::{three_d_lines_and_field, TENSOR_FAMILIES};
+
+    #[test]
+    fn four_lane_3d_gradient_is_the_three_component_form_bit_for_bit() {
+        for family in TENSOR_FAMILIES {
+            let (shapes, count, velocity) = three_d_lines_and_field(family);
+            let lines = shapes.lines().unwrap();
+            for p in 0..count {
+                let four_lane = velocity_gradient_3d(&lines, lines.width(), p, &velocity);
+                let reference = velocity_gradient_on_lines(&lines, lines.width(), p, &velocity);
+                assert_eq!(
+                    four_lane.map(|row| row.map(f64::to_bits)),
+                    reference.map(|row| row.map(f64::to_bits)),
+                    "{family:?}, particle {p}"
+                );
+            }
+        }
     }
 }

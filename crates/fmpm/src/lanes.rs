@@ -1,7 +1,7 @@
-//! Lane arithmetic for the 1D shape weights: one source serves one particle (`f64`) and eight
-//! particles at once ([`F64x8`]), so that the batched fill of the separable buffers gives
-//! bit for bit what the per-particle fill gives (the same IEEE operations in the same order,
-//! lane by lane).
+//! Lane arithmetic. [`F64x8`]: one source serves one particle (`f64`) and eight particles at
+//! once, so that the batched fill of the separable shape buffers gives bit for bit what the
+//! per-particle fill gives (the same IEEE operations in the same order, lane by lane).
+//! [`F64x4`]: one 3D nodal vector per register in the 3D gathers.
 //!
 //! Why eight particles per vector: one particle's four candidate nodes along one axis fill
 //! half an AVX-512 register and leave the window selection, broadcasts and stores to scalar
@@ -129,6 +129,169 @@ impl Mask8 {
 }
 
 pub(crate) use imp::F64x8;
+
+pub(crate) use quad::{F64x4, LineVectors};
+
+/// Four lanes for 3D nodal vectors: a node's three components and one lane past them.
+///
+/// A 3D vector fills three lanes of a 256-bit register; loaded as four (the fourth is the next
+/// node's x component, carried through and dropped), each multiply-add of a gather is one
+/// instruction instead of a two-lane and a one-lane operation with the shuffles between them.
+/// The three lanes that matter see the operations of the three-component code, in its order.
+mod quad {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Mul};
+
+    /// Four f64 lanes.
+    #[derive(Clone, Copy)]
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    pub(crate) struct F64x4(__m256d);
+
+    /// Four f64 lanes.
+    #[derive(Clone, Copy)]
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    pub(crate) struct F64x4([f64; 4]);
+
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    impl F64x4 {
+        /// `x` in every lane.
+        #[inline(always)]
+        pub fn splat(x: f64) -> Self {
+            // SAFETY (every intrinsic in these impls): compiled only where AVX is enabled for
+            // the whole build, so the instructions exist wherever the binary runs.
+            F64x4(unsafe { _mm256_set1_pd(x) })
+        }
+
+        /// The lanes of `x`.
+        #[inline(always)]
+        pub fn from_array(x: [f64; 4]) -> Self {
+            // SAFETY: `x` is four readable f64; the load needs no alignment.
+            F64x4(unsafe { _mm256_loadu_pd(x.as_ptr()) })
+        }
+
+        /// The lanes as an array.
+        #[inline(always)]
+        pub fn to_array(self) -> [f64; 4] {
+            let mut out = [0.0; 4];
+            // SAFETY: `out` is four writable f64; the store needs no alignment.
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
+            out
+        }
+    }
+
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    impl Add for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn add(self, other: F64x4) -> F64x4 {
+            // SAFETY: see `splat`.
+            F64x4(unsafe { _mm256_add_pd(self.0, other.0) })
+        }
+    }
+
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    impl Mul for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn mul(self, other: F64x4) -> F64x4 {
+            // SAFETY: see `splat`.
+            F64x4(unsafe { _mm256_mul_pd(self.0, other.0) })
+        }
+    }
+
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    impl F64x4 {
+        /// `x` in every lane.
+        #[inline(always)]
+        pub fn splat(x: f64) -> Self {
+            F64x4([x; 4])
+        }
+
+        /// The lanes of `x`.
+        #[inline(always)]
+        pub fn from_array(x: [f64; 4]) -> Self {
+            F64x4(x)
+        }
+
+        /// The lanes as an array.
+        #[inline(always)]
+        pub fn to_array(self) -> [f64; 4] {
+            self.0
+        }
+    }
+
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    impl Add for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn add(self, other: F64x4) -> F64x4 {
+            F64x4(std::array::from_fn(|i| self.0[i] + other.0[i]))
+        }
+    }
+
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    impl Mul for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn mul(self, other: F64x4) -> F64x4 {
+            F64x4(std::array::from_fn(|i| self.0[i] * other.0[i]))
+        }
+    }
+
+    impl F64x4 {
+        /// `self + a·b` as a multiply then an add (never fused: the results must be those of
+        /// the scalar code).
+        #[inline(always)]
+        pub fn add_product(self, a: F64x4, b: F64x4) -> F64x4 {
+            self + a * b
+        }
+
+        /// The first three lanes.
+        #[inline(always)]
+        pub fn xyz(self) -> [f64; 3] {
+            let [x, y, z, _] = self.to_array();
+            [x, y, z]
+        }
+    }
+
+    /// The vectors of one window line of a 3D nodal field, node by node as [`F64x4`].
+    #[derive(Clone, Copy)]
+    pub(crate) enum LineVectors<'a> {
+        /// The line's 3·width components and the one after them, read four at a time.
+        Padded(&'a [f64]),
+        /// A line that ends at the field's last node, which has no component after it.
+        Last(&'a [[f64; 3]]),
+    }
+
+    impl<'a> LineVectors<'a> {
+        /// Nodes `first .. first + width` of `field`.
+        #[inline(always)]
+        pub fn new(field: &'a [[f64; 3]], first: usize, width: usize) -> Self {
+            let start = 3 * first;
+            match field.as_flattened().get(start..start + 3 * width + 1) {
+                Some(padded) => LineVectors::Padded(padded),
+                None => LineVectors::Last(&field[first..first + width]),
+            }
+        }
+
+        /// Node `k` of the line: its three components, then a lane to drop.
+        #[inline(always)]
+        pub fn node(self, k: usize) -> F64x4 {
+            match self {
+                LineVectors::Padded(padded) => F64x4::from_array(
+                    *padded[3 * k..]
+                        .first_chunk()
+                        .expect("a padded line holds 3 components per node and one more"),
+                ),
+                LineVectors::Last(nodes) => {
+                    let [x, y, z] = nodes[k];
+                    F64x4::from_array([x, y, z, 0.0])
+                }
+            }
+        }
+    }
+}
 
 #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
 mod imp {
@@ -522,6 +685,40 @@ mod tests {
     fn eight_lanes_match_the_scalar_operations_bit_for_bit() {
         check_against_scalar!(super::F64x8);
         check_against_scalar!(portable::F64x8);
+    }
+
+    #[test]
+    fn four_lanes_match_the_scalar_operations_bit_for_bit() {
+        for seed in 0..50 {
+            let (a, b, c) = (lanes(seed), lanes(seed + 1000), lanes(seed + 2000));
+            let [x, y, z] = [a, b, c].map(|v| F64x4::from_array([v[0], v[1], v[2], v[3]]));
+            let sum = z.add_product(x, y).to_array();
+            let product = (x * y).to_array();
+            for i in 0..4 {
+                assert_eq!(sum[i].to_bits(), (c[i] + a[i] * b[i]).to_bits());
+                assert_eq!(product[i].to_bits(), (a[i] * b[i]).to_bits());
+            }
+            assert_eq!((x + y).xyz(), [0, 1, 2].map(|i| a[i] + b[i]));
+            assert_eq!(F64x4::splat(a[5]).to_array(), [a[5]; 4]);
+        }
+    }
+
+    #[test]
+    fn line_vectors_give_each_nodes_components_and_read_nothing_past_the_field() {
+        let field: Vec<[f64; 3]> = (0..7)
+            .map(|i| [i as f64, -(i as f64), 0.5 * i as f64])
+            .collect();
+        for width in 2..=4 {
+            for first in 0..=field.len() - width {
+                let line = LineVectors::new(&field, first, width);
+                // Only a line through the last node lacks the component after its last node.
+                let at_end = first + width == field.len();
+                assert_eq!(matches!(line, LineVectors::Last(_)), at_end);
+                for k in 0..width {
+                    assert_eq!(line.node(k).xyz(), field[first + k]);
+                }
+            }
+        }
     }
 
     #[test]

@@ -32,13 +32,15 @@ pub(crate) fn velocity_gradient<D: Dim>(
     p: usize,
     velocity: &[D::Vector],
 ) -> [[f64; 3]; 3] {
-    match shapes.lines() {
-        Some(lines) => velocity_gradient_on_lines(&lines, lines.width(), p, velocity),
-        None => velocity_gradient_listed(shapes, p, velocity),
+    match (shapes.lines(), D::as_3d(velocity)) {
+        (Some(lines), Some(velocity)) => velocity_gradient_3d(&lines, lines.width(), p, velocity),
+        (Some(lines), None) => velocity_gradient_on_lines(&lines, lines.width(), p, velocity),
+        (None, _) => velocity_gradient_listed(shapes, p, velocity),
     }
 }
 
-/// [`velocity_gradient`] on separable buffers of window width `width`.
+/// [`velocity_gradient`] on separable buffers of window width `width`, three components at a
+/// time: the 2D form, and in 3D the reference the four-lane [`velocity_gradient_3d`] is held to.
 #[inline(always)]
 fn velocity_gradient_on_lines<D: Dim>(
     lines: &Lines<'_, D>,
@@ -206,19 +208,14 @@ impl<D: Dim> StrainPass<'_, D> {
         // One copy of the pass per layout and, in 2D, window width: constant trip counts for
         // the gather's loops made the 2D passes 10% faster and the 3D ones 20% slower.
         let velocity = self.velocity;
-        match self.shapes.lines() {
-            Some(lines) if D::N == 2 => with_window_width!(lines.width(), W => {
+        match (self.shapes.lines(), D::as_3d(velocity)) {
+            (Some(lines), Some(velocity)) => self.run_with(particles, |p| {
+                velocity_gradient_3d(&lines, lines.width(), p, velocity)
+            }),
+            (Some(lines), None) => with_window_width!(lines.width(), W => {
                 self.run_with(particles, |p| velocity_gradient_on_lines(&lines, W, p, velocity))
             }),
-            Some(lines) => match D::as_3d(velocity) {
-                Some(velocity) => self.run_with(particles, |p| {
-                    velocity_gradient_3d(&lines, lines.width(), p, velocity)
-                }),
-                None => self.run_with(particles, |p| {
-                    velocity_gradient_on_lines(&lines, lines.width(), p, self.velocity)
-                }),
-            },
-            None => self.run_with(particles, |p| {
+            (None, _) => self.run_with(particles, |p| {
                 velocity_gradient_listed(self.shapes, p, velocity)
             }),
         }

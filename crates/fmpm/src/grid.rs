@@ -431,6 +431,11 @@ impl ActiveRuns {
         self.runs.iter().flat_map(|&(a, b)| a as usize..b as usize)
     }
 
+    /// The runs, as first node and one past the last.
+    pub fn runs(&self) -> &[(u32, u32)] {
+        &self.runs
+    }
+
     /// The runs, in parallel (a run on one thread).
     fn par_runs(&self) -> impl ParallelIterator<Item = std::ops::Range<usize>> + '_ {
         self.runs
@@ -519,7 +524,7 @@ fn next_with(flags: &[bool], from: usize, value: bool) -> Option<usize> {
 }
 
 /// Runs per parallel task of the nodal passes (a 2D run holds about 120 nodes, a 3D one 24).
-const RUNS_PER_TASK: usize = 16;
+pub(crate) const RUNS_PER_TASK: usize = 16;
 
 /// Nodal fields of a single velocity field, reused every step.
 #[derive(Debug, Clone)]

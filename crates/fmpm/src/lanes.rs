@@ -333,6 +333,25 @@ mod imp {
             unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) };
         }
 
+        /// `x` in lanes `k..k + 4` (those below 8), zero in the others; `k` ≤ 4.
+        #[inline(always)]
+        pub fn placed(x: &[f64; 4], k: usize) -> Self {
+            // SAFETY: `x` is four readable f64; see the module comment for the rest.
+            unsafe {
+                let v = _mm512_castpd_si512(_mm512_zextpd256_pd512(_mm256_loadu_pd(x.as_ptr())));
+                let zero = _mm512_setzero_si512();
+                // The 16 lanes (v, zero) shifted down by 8 − k: lane j holds v[j − k].
+                let placed = match k {
+                    0 => v,
+                    1 => _mm512_alignr_epi64::<7>(v, zero),
+                    2 => _mm512_alignr_epi64::<6>(v, zero),
+                    3 => _mm512_alignr_epi64::<5>(v, zero),
+                    _ => _mm512_alignr_epi64::<4>(v, zero),
+                };
+                F64x8(_mm512_castsi512_pd(placed))
+            }
+        }
+
         /// Per lane, the value truncated toward zero.
         #[inline(always)]
         pub fn trunc(self) -> Self {
@@ -518,6 +537,17 @@ pub(crate) mod portable {
             *out = self.0;
         }
 
+        /// `x` in lanes `k..k + 4` (those below 8), zero in the others; `k` ≤ 4.
+        #[inline(always)]
+        pub fn placed(x: &[f64; 4], k: usize) -> Self {
+            F64x8(std::array::from_fn(|j| {
+                j.checked_sub(k)
+                    .and_then(|i| x.get(i))
+                    .copied()
+                    .unwrap_or(0.0)
+            }))
+        }
+
         /// Per lane, the value truncated toward zero.
         #[inline(always)]
         pub fn trunc(self) -> Self {
@@ -667,6 +697,12 @@ mod tests {
                     bits(V::select(m, x, y)),
                     each(|p, q| if p < q { p } else { q })
                 );
+                let four = [a[0], a[1], a[2], a[3]];
+                for k in 0..=4 {
+                    let placed: [f64; 8] =
+                        std::array::from_fn(|j| if j >= k && j < k + 4 { a[j - k] } else { 0.0 });
+                    assert_eq!(bits(V::placed(&four, k)), placed.map(f64::to_bits));
+                }
                 let s = [0, 1, 2, 3].map(|k| V::from_array(lanes(seed + 10 * k)));
                 let ds = [0, 1, 2, 3].map(|k| V::from_array(lanes(seed + 10 * k + 5)));
                 let rows = V::transpose_rows(&s, &ds);

@@ -19,6 +19,7 @@ use crate::scatter::ScatterPlan;
 use crate::shape::{ShapeBuffers, ShapeOptions};
 use crate::tasks::{AdjustTimeStepTask, PeriodicXpicTask, Task};
 use crate::timing::{TimeStepControl, TimeUnit};
+use crate::update::{consistent_mass_pays, ConsistentMass};
 
 /// The method options the time step reads, resolved from the model.
 #[derive(Debug, Clone, PartialEq)]
@@ -142,6 +143,10 @@ pub struct NodalScratch<D: Dim> {
     pub increment: Vec<D::Vector>,
     /// FMPM/XPIC correction Σ_p M_p S_pi Σ_j S_pj Δv_j.
     pub correction: Vec<D::Vector>,
+    /// The step's consistent mass matrix for the FMPM/XPIC loop, kept on separable windows
+    /// when a scheduled order pays for it (`crate::update::consistent_mass`), assembled on
+    /// the steps where it does.
+    pub consistent_mass: Option<ConsistentMass<D>>,
 }
 
 impl<D: Dim> NodalScratch<D> {
@@ -155,6 +160,9 @@ impl<D: Dim> NodalScratch<D> {
         });
         if !self.increment.is_empty() {
             runs.fill(&mut self.increment, zero);
+        }
+        if let Some(matrix) = &mut self.consistent_mass {
+            matrix.invalidate();
         }
     }
 }
@@ -408,14 +416,32 @@ impl<D: Dim> Simulation<D> {
         };
         let nodes = NodalFields::new(grid.node_count());
         let loop_len = |len: usize| if max_order > 1 { len } else { 0 };
-        let scratch = NodalScratch {
+        let mut scratch = NodalScratch {
             velocity: vec![D::Vector::default(); grid.node_count()],
             acceleration: vec![D::Vector::default(); grid.node_count()],
             increment: vec![D::Vector::default(); loop_len(grid.node_count())],
             correction: vec![D::Vector::default(); loop_len(grid.node_count())],
+            consistent_mass: None,
         };
+        let shapes = ShapeBuffers::new(method.shape, &grid, n, model.analysis.is_axisymmetric());
+        let matrix_may_pay = model.custom_tasks.iter().any(|task| match task {
+            CustomTask::PeriodicXpic(spec) => consistent_mass_pays(
+                D::N,
+                method.shape.nodes_per_axis(),
+                spec.update,
+                method.strain_update,
+            ),
+            CustomTask::AdjustTimeStep(_) => false,
+        });
+        if matrix_may_pay && shapes.lines().is_some() {
+            scratch.consistent_mass = Some(ConsistentMass::new(
+                method.shape.nodes_per_axis(),
+                grid.node_stride.as_ref(),
+                grid.node_count(),
+            ));
+        }
         let mut sim = Simulation {
-            shapes: ShapeBuffers::new(method.shape, &grid, n, model.analysis.is_axisymmetric()),
+            shapes,
             scatter: ScatterPlan::default(),
             particles,
             nodes,
@@ -565,7 +591,12 @@ impl<D: Dim> Simulation<D> {
             + bytes(&self.scratch.velocity)
             + bytes(&self.scratch.acceleration)
             + bytes(&self.scratch.increment)
-            + bytes(&self.scratch.correction);
+            + bytes(&self.scratch.correction)
+            + self
+                .scratch
+                .consistent_mass
+                .as_ref()
+                .map_or(0, |m| m.memory_bytes());
         MemoryUse {
             particles,
             shapes,

@@ -140,12 +140,17 @@ fn flip_results_are_identical_for_one_two_and_three_threads_in_3d() {
 #[test]
 fn results_are_identical_for_one_two_and_three_threads_with_tiles_spanning_the_grid() {
     use fmpm::scatter::{MIN_STRIPS_PER_COLOUR, TILE};
-    let update = ParticleUpdate::Fmpm { order: 2 };
-    let model = impact_model(2, update, 44.0);
-    let sim = Simulation::<D2>::new(&model).unwrap();
-    assert!(
-        sim.grid.cells[1].div_ceil(TILE).div_ceil(2) >= MIN_STRIPS_PER_COLOUR,
-        "the grid is too short for tiles that span it"
-    );
-    check_model::<D2>(&model, update);
+    // FMPM(2) runs the loop through the particles, FMPM(3) with the assembled consistent
+    // mass matrix (`fmpm::update::ConsistentMass`): both scatter in the plan's order.
+    for order in [2, 3] {
+        let update = ParticleUpdate::Fmpm { order };
+        let model = impact_model(2, update, 44.0);
+        let sim = Simulation::<D2>::new(&model).unwrap();
+        assert!(
+            sim.grid.cells[1].div_ceil(TILE).div_ceil(2) >= MIN_STRIPS_PER_COLOUR,
+            "the grid is too short for tiles that span it"
+        );
+        assert_eq!(sim.scratch.consistent_mass.is_some(), order == 3);
+        check_model::<D2>(&model, update);
+    }
 }

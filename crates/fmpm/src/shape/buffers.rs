@@ -118,6 +118,20 @@ impl<'a, D: Dim> Lines<'a, D> {
         self.separable.width
     }
 
+    /// Particle `p`'s window as a whole, for a stage that pairs its lines itself.
+    #[inline(always)]
+    pub fn window(&self, p: usize) -> Window<'a> {
+        let sep = self.separable;
+        let (y, z) = sep.line_ranges::<D>(p);
+        Window {
+            base: sep.base[p] as usize,
+            y,
+            z,
+            rows: &sep.rows[p * D::N..(p + 1) * D::N],
+            x_mask: sep.included[p][0],
+        }
+    }
+
     /// The x lines of particle `p`'s window, in the node order of [`ShapeBuffers::visit`].
     ///
     /// An iterator rather than a callback: the caller's loop body then sits in the caller,
@@ -144,6 +158,22 @@ impl<'a, D: Dim> Lines<'a, D> {
         }
         lines
     }
+}
+
+/// One particle's separable window ([`Lines::window`]): line (y, z) starts at node
+/// `base + y·stride_y + z·stride_z` and has S = s_x[k]·s_y[y]·s_z[z] at node k.
+#[derive(Debug, Clone)]
+pub struct Window<'a> {
+    /// First node of the window.
+    pub base: usize,
+    /// Included window indices along y.
+    pub y: Range<usize>,
+    /// Included window indices along z (`0..1` in 2D).
+    pub z: Range<usize>,
+    /// The axis rows, x, y[, z].
+    pub rows: &'a [AxisRow],
+    /// Bit k set when node k along x is included.
+    pub x_mask: u8,
 }
 
 /// The x lines of one particle's separable window ([`Lines::of`]).

@@ -15,8 +15,10 @@ use crate::particles::ParticleSet;
 use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::{with_window_width, Lines, ShapeBuffers};
+use crate::update::ConsistentMass;
 
-/// Scatters mass and momentum to the grid and saves the momentum copy.
+/// Scatters mass and momentum to the grid and saves the momentum copy; assembles
+/// `consistent_mass` when given (the FMPM/XPIC loop's matrix, [`crate::update`]).
 #[doc(alias = "MassAndMomentumTask")]
 pub fn extrapolate_mass_and_momentum<D: Dim>(
     particles: &ParticleSet<D>,
@@ -24,12 +26,16 @@ pub fn extrapolate_mass_and_momentum<D: Dim>(
     grid: &RegularGrid<D>,
     plan: &ScatterPlan,
     nodes: &mut NodalFields<D>,
+    consistent_mass: Option<&mut ConsistentMass<D>>,
 ) {
     scatter_momentum(particles, shapes, grid, plan, nodes, true);
     nodes.find_active_runs();
     nodes
         .active_runs
         .copy(&mut nodes.momentum_copy, &nodes.momentum);
+    if let Some(matrix) = consistent_mass {
+        matrix.assemble(shapes, plan, &particles.mass, nodes);
+    }
 }
 
 /// Re-extrapolates momentum only, with the step's shape functions, keeping the masses

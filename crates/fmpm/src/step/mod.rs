@@ -4,7 +4,9 @@
 //! 1. [`initialize`]: zero the grid, compute S_ip and G_ip at the start-of-step positions
 //!    (and, for CPDI, the start-of-step domains; reused unchanged for the whole step), evaluate
 //!    loads and BC values at the start time.
-//! 2. [`extrapolate_mass_and_momentum`]: m_i = Σ S m_p, p_i = Σ S m_p v_p; save p̂ = p.
+//! 2. [`extrapolate_mass_and_momentum`]: m_i = Σ S m_p, p_i = Σ S m_p v_p; save p̂ = p; on
+//!    FMPM/XPIC steps where it pays, assemble the consistent mass matrix the loop then
+//!    multiplies by ([`crate::update::ConsistentMass`]).
 //! 3. [`post_extrapolation`]: zero p̂·n on symmetry-plane nodes; impose velocity BCs on p
 //!    when a strain update follows (USF, USAVG±).
 //! 4. [`update_strains_first`]: USF (Δt) and USAVG± (Δt/2) with v_i = p_i/m_i.
@@ -47,6 +49,7 @@ pub use update_strains_last::update_strains_last;
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::simulation::{Simulation, StageTimers};
+use crate::update::consistent_mass_for_step;
 use std::time::Instant;
 
 /// Times `f` under the stage `name`.
@@ -94,7 +97,9 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
             )
         })?;
         timed(t, "Extrapolate Mass and Momentum", || {
-            extrapolate_mass_and_momentum(pts, shapes, grid, scatter, nodes)
+            let matrix =
+                consistent_mass_for_step(&mut scratch.consistent_mass, *u, m.strain_update);
+            extrapolate_mass_and_momentum(pts, shapes, grid, scatter, nodes, matrix)
         });
         timed(t, "Post Extrapolation", || {
             post_extrapolation(nodes, bcs, m)

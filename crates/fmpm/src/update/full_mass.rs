@@ -34,8 +34,13 @@ pub(crate) fn full_mass_loop<D: Dim>(
         velocity: total,
         increment,
         correction,
+        consistent_mass,
         ..
     } = scratch;
+    if let Some(matrix) = consistent_mass.as_mut().and_then(|m| m.assembled()) {
+        matrix.run_loop(order, nodes, bcs, total, increment, reaction_dt);
+        return;
+    }
     // The correction is zero here: allocated zero, and each order's node pass below leaves it
     // zero, so no pass is spent clearing it. The node passes visit the active nodes only
     // (every field is zero elsewhere, `ActiveRuns`).
@@ -200,6 +205,7 @@ mod tests {
             &s.grid,
             &s.scatter,
             &mut s.nodes,
+            None,
         );
         sim
     }
@@ -213,6 +219,7 @@ mod tests {
             velocity: v,
             acceleration: vec![[0.0; 2]; n],
             correction: vec![[0.0; 2]; n],
+            consistent_mass: None,
         };
         full_mass_loop(
             k,

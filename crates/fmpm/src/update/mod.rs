@@ -30,8 +30,13 @@
 //! (2021); Hammerquist & Nairn, "A new method for material point method particle updates that
 //! reduces noise and enhances stability", CMAME 318, 724–738 (2017) for XPIC.
 
+mod consistent_mass;
 mod full_mass;
 mod kernels;
 
+pub use consistent_mass::ConsistentMass;
+pub(crate) use consistent_mass::{
+    for_step as consistent_mass_for_step, pays as consistent_mass_pays,
+};
 pub(crate) use full_mass::full_mass_loop;
 pub(crate) use kernels::{move_particles, Flip, Fmpm, Xpic};

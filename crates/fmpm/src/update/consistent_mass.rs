@@ -398,104 +398,8 @@ mod tests {
     use crate::dim::{D2, D3};
     use crate::model::*;
     use crate::simulation::{NodalScratch, Simulation};
+    use crate::update::full_mass::tests::block;
     use crate::update::full_mass_loop;
-
-    /// A block filling a small grid, so that windows reach the edge nodes and the stencils
-    /// reach past the grid, with a non-uniform velocity and a clamped face at x = 0, after the
-    /// mass extrapolation.
-    fn block<D: Dim>(shape: ShapeFunction) -> Simulation<D> {
-        let axis = |hi: f64| AxisSpec::with_cell_size(0.0, hi, 1.0);
-        let (analysis, axes, geometry) = if D::N == 2 {
-            let body = Geometry::Rect {
-                min: [0.0, 0.0],
-                max: [6.0, 4.0],
-            };
-            (Analysis::PlaneStrain, vec![axis(6.0), axis(4.0)], body)
-        } else {
-            let body = Geometry::Box {
-                min: [0.0; 3],
-                max: [5.0, 4.0, 3.0],
-            };
-            (
-                Analysis::ThreeD,
-                vec![axis(5.0), axis(4.0), axis(3.0)],
-                body,
-            )
-        };
-        let mut m = Model::new(analysis, GridSpec::regular(axes, 1.0));
-        m.materials.push(MaterialSpec::LinearElastic(LinearElastic {
-            name: "m".into(),
-            rho: 1.0,
-            e: 1.0,
-            nu: 0.3,
-            alpha: 0.0,
-        }));
-        let f = |e: &str| crate::function::UserFunction::parse(e, &["x", "y", "z"]).unwrap();
-        m.regions.push(MaterialRegion::Body(Body {
-            material: 0,
-            angle: 0.0,
-            thickness: None,
-            velocity: [0.0; 3],
-            velocity_functions: [
-                Some(f("sin(x) + 0.3*y*y - z")),
-                Some(f("cos(2*x*y) + 0.5*z")),
-                Some(f("x*y*z - 1")),
-            ],
-            temperature: 0.0,
-            points_per_cell: None,
-            shapes: vec![BodyShape::Region(Region::new(geometry))],
-        }));
-        m.method.shape = shape;
-        let face = if D::N == 2 {
-            Geometry::Line {
-                p1: [0.0, -1.0],
-                p2: [0.0, 5.0],
-                tolerance: 0.1,
-            }
-        } else {
-            Geometry::Box {
-                min: [-0.1, -1.0, -1.0],
-                max: [0.1, 5.0, 5.0],
-            }
-        };
-        for dir in [BcDirection::X, BcDirection::Y] {
-            m.velocity_bcs.push(VelocityBc {
-                nodes: NodeSelector::Region(Region::new(face.clone())),
-                direction: dir,
-                style: BcStyle::Constant {
-                    value: 0.7,
-                    start: 0.0,
-                },
-                id: 0,
-            });
-        }
-        let mut sim = Simulation::<D>::new(&m).unwrap();
-        let c = sim.clock;
-        let s = &mut sim;
-        crate::step::initialize(
-            &mut s.particles,
-            &s.grid,
-            &mut s.nodes,
-            &mut s.scratch,
-            &mut s.shapes,
-            &mut s.scatter,
-            &mut s.bcs,
-            &s.loads,
-            &s.method,
-            &c,
-        )
-        .expect("no CPDI domain in this test");
-        crate::step::extrapolate_mass_and_momentum(
-            &s.particles,
-            &s.shapes,
-            &s.grid,
-            &s.scatter,
-            &mut s.nodes,
-            None,
-        );
-        sim.bcs.impose_on_momentum(&mut sim.nodes);
-        sim
-    }
 
     /// v(k) from the loop seeded with p/m, by the particles' form or with the assembled
     /// matrix, and the BC reactions the loop booked (as in the particle update).
@@ -545,7 +449,8 @@ mod tests {
 
     fn check_families<D: Dim>(families: &[ShapeFunction]) {
         for &shape in families {
-            let mut sim = block::<D>(shape);
+            let mut sim = block::<D>(shape, true);
+            sim.bcs.impose_on_momentum(&mut sim.nodes);
             assert!(sim.shapes.lines().is_some(), "{shape:?}: separable windows");
             for k in [2, 3, 5] {
                 let by_particles = loop_result(&mut sim, k, false);
@@ -583,7 +488,7 @@ mod tests {
     fn the_matrix_holds_the_consistent_mass_of_every_node_pair() {
         // Σ_j M̃_ij over the stencil is the lumped mass m_i (Σ_j S_pj = 1), and a direct
         // double sum over the particles gives each entry.
-        let sim = block::<D2>(ShapeFunction::UGimp);
+        let sim = block::<D2>(ShapeFunction::UGimp, true);
         let n = sim.grid.node_count();
         let mut m = ConsistentMass::<D2>::new(3, sim.grid.node_stride.as_ref(), n);
         m.assemble(&sim.shapes, &sim.scatter, &sim.particles.mass, &sim.nodes);

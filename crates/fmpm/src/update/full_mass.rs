@@ -121,7 +121,7 @@ pub(crate) fn full_mass_loop<D: Dim>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     //! The loop against the consistent-mass solution m̃ v = p, solved directly, and its boundary
     //! conditions.
 
@@ -130,18 +130,28 @@ mod tests {
     use crate::model::*;
     use crate::simulation::Simulation;
 
-    /// A small plane-strain block with a non-uniform velocity field and a clamped edge.
-    fn block(shape: ShapeFunction, with_bc: bool) -> Simulation<D2> {
-        let mut m = Model::new(
-            Analysis::PlaneStrain,
-            GridSpec::regular(
-                vec![
-                    AxisSpec::with_cell_size(0.0, 6.0, 1.0),
-                    AxisSpec::with_cell_size(0.0, 4.0, 1.0),
-                ],
-                1.0,
-            ),
-        );
+    /// A block filling a small grid (windows reach the edge nodes), with a non-uniform velocity
+    /// field and, `with_bc`, a face clamped at x = 0, after the mass extrapolation.
+    pub(in crate::update) fn block<D: Dim>(shape: ShapeFunction, with_bc: bool) -> Simulation<D> {
+        let axis = |hi: f64| AxisSpec::with_cell_size(0.0, hi, 1.0);
+        let (analysis, axes, geometry) = if D::N == 2 {
+            let body = Geometry::Rect {
+                min: [0.0, 0.0],
+                max: [6.0, 4.0],
+            };
+            (Analysis::PlaneStrain, vec![axis(6.0), axis(4.0)], body)
+        } else {
+            let body = Geometry::Box {
+                min: [0.0; 3],
+                max: [5.0, 4.0, 3.0],
+            };
+            (
+                Analysis::ThreeD,
+                vec![axis(5.0), axis(4.0), axis(3.0)],
+                body,
+            )
+        };
+        let mut m = Model::new(analysis, GridSpec::regular(axes, 1.0));
         m.materials.push(MaterialSpec::LinearElastic(LinearElastic {
             name: "m".into(),
             rho: 1.0,
@@ -149,41 +159,49 @@ mod tests {
             nu: 0.3,
             alpha: 0.0,
         }));
-        let vx =
-            crate::function::UserFunction::parse("sin(x) + 0.3*y*y", &["x", "y", "z"]).unwrap();
-        let vy = crate::function::UserFunction::parse("cos(2*x*y)", &["x", "y", "z"]).unwrap();
+        let f = |e: &str| crate::function::UserFunction::parse(e, &["x", "y", "z"]).unwrap();
         m.regions.push(MaterialRegion::Body(Body {
             material: 0,
             angle: 0.0,
             thickness: None,
             velocity: [0.0; 3],
-            velocity_functions: [Some(vx), Some(vy), None],
+            velocity_functions: [
+                Some(f("sin(x) + 0.3*y*y - z")),
+                Some(f("cos(2*x*y) + 0.5*z")),
+                Some(f("x*y*z - 1")),
+            ],
             temperature: 0.0,
             points_per_cell: None,
-            shapes: vec![BodyShape::Region(Region::new(Geometry::Rect {
-                min: [0.0, 0.0],
-                max: [6.0, 4.0],
-            }))],
+            shapes: vec![BodyShape::Region(Region::new(geometry))],
         }));
         m.method.shape = shape;
-        if with_bc {
-            for dir in [BcDirection::X, BcDirection::Y] {
-                m.velocity_bcs.push(VelocityBc {
-                    nodes: NodeSelector::Region(Region::new(Geometry::Line {
-                        p1: [0.0, -1.0],
-                        p2: [0.0, 5.0],
-                        tolerance: 0.1,
-                    })),
-                    direction: dir,
-                    style: BcStyle::Constant {
-                        value: 0.7,
-                        start: 0.0,
-                    },
-                    id: 0,
-                });
+        let face = if D::N == 2 {
+            Geometry::Line {
+                p1: [0.0, -1.0],
+                p2: [0.0, 5.0],
+                tolerance: 0.1,
             }
+        } else {
+            Geometry::Box {
+                min: [-0.1, -1.0, -1.0],
+                max: [0.1, 5.0, 5.0],
+            }
+        };
+        for dir in [BcDirection::X, BcDirection::Y]
+            .into_iter()
+            .filter(|_| with_bc)
+        {
+            m.velocity_bcs.push(VelocityBc {
+                nodes: NodeSelector::Region(Region::new(face.clone())),
+                direction: dir,
+                style: BcStyle::Constant {
+                    value: 0.7,
+                    start: 0.0,
+                },
+                id: 0,
+            });
         }
-        let mut sim = Simulation::<D2>::new(&m).unwrap();
+        let mut sim = Simulation::<D>::new(&m).unwrap();
         let c = sim.clock;
         let s = &mut sim;
         crate::step::initialize(
@@ -328,7 +346,7 @@ mod tests {
         // m̃_k⁻¹ m̃ = I − A^k (notes §3.1), so v(k) − v = −A^k v exactly: the error falls with k
         // at the rate of A's spectrum, and matches A^k v to round-off.
         for shape in [ShapeFunction::UGimp, ShapeFunction::B2Spline] {
-            let mut sim = block(shape, false);
+            let mut sim = block::<D2>(shape, false);
             let exact = consistent_mass_velocity(&sim);
             let orders = [1, 2, 4, 8, 16, 64];
             let mut errors = Vec::new();
@@ -373,7 +391,7 @@ mod tests {
 
     #[test]
     fn constrained_nodes_hold_their_prescribed_velocity_for_every_order() {
-        let mut sim = block(ShapeFunction::UGimp, true);
+        let mut sim = block::<D2>(ShapeFunction::UGimp, true);
         sim.bcs.evaluate(&sim.grid, 0.0);
         sim.bcs.impose_on_momentum(&mut sim.nodes);
         let constrained: Vec<(usize, usize)> = sim

@@ -266,10 +266,10 @@ impl GridBcs {
     /// Zeroes an FMPM/XPIC increment in every constrained direction (reflected BCs act as plain
     /// zero conditions); with `reaction_dt = Some(Δt)` the removed momentum −m d/Δt is added to
     /// each BC's reaction (the particle pass, `fmpm-algorithm-notes.md` §12.4).
-    pub fn zero_increment<D: Dim>(
+    pub fn zero_increment<D: Dim, V: std::ops::IndexMut<usize, Output = f64>>(
         &mut self,
         nodes: &NodalFields<D>,
-        increment: &mut [D::Vector],
+        increment: &mut [V],
         reaction_dt: Option<f64>,
     ) {
         for k in 0..self.list.len() {

@@ -143,6 +143,9 @@ pub struct NodalScratch<D: Dim> {
     pub increment: Vec<D::Vector>,
     /// FMPM/XPIC correction Σ_p M_p S_pi Σ_j S_pj Δv_j.
     pub correction: Vec<D::Vector>,
+    /// In 3D on separable windows, the loop's increment and correction as four lanes per node
+    /// (the fourth zero), one 256-bit value each ([`crate::update::full_mass_loop`]).
+    pub four_lane: [Vec<[f64; 4]>; 2],
     /// The step's consistent mass matrix for the FMPM/XPIC loop, kept on separable windows
     /// when a scheduled order pays for it (`crate::update::consistent_mass`), assembled on
     /// the steps where it does.
@@ -422,6 +425,7 @@ impl<D: Dim> Simulation<D> {
             increment: vec![D::Vector::default(); loop_len(grid.node_count())],
             correction: vec![D::Vector::default(); loop_len(grid.node_count())],
             consistent_mass: None,
+            four_lane: [Vec::new(), Vec::new()],
         };
         let shapes = ShapeBuffers::new(method.shape, &grid, n, model.analysis.is_axisymmetric());
         let matrix_may_pay = model.custom_tasks.iter().any(|task| match task {
@@ -433,6 +437,9 @@ impl<D: Dim> Simulation<D> {
             ),
             CustomTask::AdjustTimeStep(_) => false,
         });
+        if D::N == 3 && max_order > 1 && shapes.lines().is_some() {
+            scratch.four_lane = std::array::from_fn(|_| vec![[0.0; 4]; grid.node_count()]);
+        }
         if matrix_may_pay && shapes.lines().is_some() {
             scratch.consistent_mass = Some(ConsistentMass::new(
                 method.shape.nodes_per_axis(),
@@ -592,6 +599,8 @@ impl<D: Dim> Simulation<D> {
             + bytes(&self.scratch.acceleration)
             + bytes(&self.scratch.increment)
             + bytes(&self.scratch.correction)
+            + bytes(&self.scratch.four_lane[0])
+            + bytes(&self.scratch.four_lane[1])
             + self
                 .scratch
                 .consistent_mass

@@ -412,6 +412,7 @@ mod tests {
             acceleration: vec![D::Vector::default(); n],
             correction: vec![D::Vector::default(); n],
             consistent_mass: None,
+            four_lane: [Vec::new(), Vec::new()],
         };
         if matrix {
             let width = sim.method.shape.nodes_per_axis();

@@ -11,9 +11,10 @@
 use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
 use crate::grid::NodalFields;
+use crate::lanes::F64x4;
 use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
-use crate::shape::{line_nodes, with_window_width, ShapeBuffers};
+use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers};
 use crate::simulation::NodalScratch;
 
 /// Runs orders 2..=`order` of the loop. On entry `scratch.increment` holds Δv(1) and
@@ -35,10 +36,23 @@ pub(crate) fn full_mass_loop<D: Dim>(
         increment,
         correction,
         consistent_mass,
+        four_lane,
         ..
     } = scratch;
     if let Some(matrix) = consistent_mass.as_mut().and_then(|m| m.assembled()) {
         matrix.run_loop(order, nodes, bcs, total, increment, reaction_dt);
+        return;
+    }
+    if let (Some(lines), false) = (shapes.lines(), four_lane[0].is_empty()) {
+        let [inc4, q4] = four_lane;
+        let loop_4 = FourLaneLoop {
+            shapes,
+            lines,
+            plan,
+            particle_mass,
+            nodes,
+        };
+        loop_4.run(order, bcs, total, increment, inc4, q4, reaction_dt);
         return;
     }
     // The correction is zero here: allocated zero, and each order's node pass below leaves it
@@ -117,6 +131,100 @@ pub(crate) fn full_mass_loop<D: Dim>(
         nodes
             .active_runs
             .update(total, |i, t| axpy::<D>(t, 1.0, &increment[i]));
+    }
+}
+
+/// The loop in 3D on separable windows with the increments and corrections held as four
+/// lanes per node: each node's vector is one 256-bit value in the gather and in the scatter's
+/// read-modify-write, where three-component vectors compile to a two-lane and a one-lane
+/// operation. The same operations in the same order on the three lanes that count (the
+/// fourth stays zero), so the results are those of the three-component form bit for bit.
+struct FourLaneLoop<'a, D: Dim> {
+    shapes: &'a ShapeBuffers<D>,
+    lines: Lines<'a, D>,
+    plan: &'a ScatterPlan,
+    particle_mass: &'a [f64],
+    nodes: &'a NodalFields<D>,
+}
+
+impl<D: Dim> FourLaneLoop<'_, D> {
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &self,
+        order: usize,
+        bcs: &mut GridBcs,
+        total: &mut [D::Vector],
+        increment: &[D::Vector],
+        inc4: &mut [[f64; 4]],
+        q4: &mut [[f64; 4]],
+        reaction_dt: Option<f64>,
+    ) {
+        let (nodes, runs) = (self.nodes, &self.nodes.active_runs);
+        runs.update(inc4, |i, dv| {
+            for c in 0..D::N {
+                dv[c] = increment[i][c];
+            }
+        });
+        for order_k in 2..=order {
+            self.particle_pass(inc4, q4);
+            let add_previous = order_k > 2;
+            runs.update3(total, inc4, q4, |i, t, dv, q_i| {
+                if add_previous {
+                    for c in 0..D::N {
+                        t[c] += dv[c];
+                    }
+                }
+                if nodes.mass[i] != 0.0 {
+                    let s = -1.0 / nodes.mass[i];
+                    for c in 0..4 {
+                        dv[c] += s * q_i[c];
+                    }
+                }
+                *q_i = [0.0; 4];
+            });
+            bcs.zero_increment(nodes, inc4, reaction_dt);
+        }
+        let inc4: &mut [[f64; 4]] = inc4;
+        runs.update(total, |i, t| {
+            for c in 0..D::N {
+                t[c] += inc4[i][c];
+            }
+        });
+        runs.fill(inc4, [0.0; 4]);
+    }
+
+    /// q_i += Σ_p M_p S_pi Σ_j S_pj Δv_j, as in [`full_mass_loop`].
+    fn particle_pass(&self, inc4: &[[f64; 4]], q4: &mut [[f64; 4]]) {
+        let (lines, mass) = (&self.lines, self.particle_mass);
+        let q = Disjoint::new(q4);
+        let ahead = |p| {
+            self.shapes.prefetch(p);
+            prefetch(mass, p);
+        };
+        with_window_width!(lines.width(), W => self.plan.for_each_prefetching(ahead, |p| {
+            let q = q.local();
+            let mut w = F64x4::splat(0.0);
+            for line in lines.of(p) {
+                let mut along = F64x4::splat(0.0);
+                let (s, inc_line) = (*line.s, line_nodes::<_, W>(inc4, line.first));
+                for k in 0..W {
+                    along = along.add_product(F64x4::splat(s[k]), F64x4::from_array(inc_line[k]));
+                }
+                w = w.add_product(F64x4::splat(line.syz), along);
+            }
+            let m_p = mass[p];
+            for line in lines.of(p) {
+                let line_w = w * F64x4::splat(m_p * line.syz);
+                // SAFETY: the plan keeps concurrently visited particles node-disjoint.
+                let q_line = unsafe { q.get_line::<W>(line.first) };
+                let s = *line.s;
+                for k in 0..W {
+                    q_line[k] = F64x4::from_array(q_line[k])
+                        .add_product(F64x4::splat(s[k]), line_w)
+                        .to_array();
+                }
+            }
+        }));
     }
 }
 
@@ -238,6 +346,7 @@ pub(super) mod tests {
             acceleration: vec![[0.0; 2]; n],
             correction: vec![[0.0; 2]; n],
             consistent_mass: None,
+            four_lane: [Vec::new(), Vec::new()],
         };
         full_mass_loop(
             k,
@@ -406,6 +515,61 @@ pub(super) mod tests {
             let v = loop_velocity(&mut sim, k);
             for &(i, a) in &constrained {
                 assert_eq!(v[i][a], 0.7, "FMPM({k}) node {i} axis {a}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_four_lane_3d_loop_gives_the_three_component_results_bit_for_bit() {
+        use crate::dim::D3;
+        for shape in [
+            ShapeFunction::Classic,
+            ShapeFunction::UGimp,
+            ShapeFunction::B2Spline,
+            ShapeFunction::B2Gimp,
+        ] {
+            let mut sim = block::<D3>(shape, true);
+            sim.bcs.impose_on_momentum(&mut sim.nodes);
+            let n = sim.grid.node_count();
+            for k in [2, 4] {
+                let mut run = |four_lanes: bool| {
+                    let v: Vec<[f64; 3]> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
+                    let mut scratch = NodalScratch {
+                        increment: v.clone(),
+                        velocity: v,
+                        acceleration: vec![[0.0; 3]; n],
+                        correction: vec![[0.0; 3]; n],
+                        consistent_mass: None,
+                        four_lane: [Vec::new(), Vec::new()],
+                    };
+                    if four_lanes {
+                        scratch.four_lane = std::array::from_fn(|_| vec![[0.0; 4]; n]);
+                    }
+                    sim.bcs.reaction.iter_mut().for_each(|r| *r = 0.0);
+                    full_mass_loop(
+                        k,
+                        &sim.shapes,
+                        &sim.scatter,
+                        &sim.particles.mass,
+                        &sim.nodes,
+                        &mut sim.bcs,
+                        &mut scratch,
+                        Some(0.5),
+                    );
+                    // The four-lane fields are left zero for the next loop.
+                    assert!(scratch.four_lane.iter().flatten().all(|v| *v == [0.0; 4]));
+                    let mut bits: Vec<u64> = scratch
+                        .velocity
+                        .iter()
+                        .flatten()
+                        .map(|x| x.to_bits())
+                        .collect();
+                    bits.extend(sim.bcs.reaction.iter().map(|r| r.to_bits()));
+                    bits
+                };
+                let (three, four) = (run(false), run(true));
+                assert!(three.iter().any(|&b| b != 0));
+                assert_eq!(three, four, "{shape:?} FMPM({k})");
             }
         }
     }

@@ -541,6 +541,10 @@ pub struct NodalFields<D: Dim> {
     pub active: Vec<bool>,
     /// The runs of `active`; every field is zero off them.
     pub active_runs: ActiveRuns,
+    /// In 3D, momentum and mass side by side, `[p_x p_y p_z m]` per node, for the scatters:
+    /// one 256-bit read-modify-write per node where three-component vectors take two. Zero
+    /// outside a scatter ([`NodalFields::take_four_lane`]).
+    pub(crate) four_lane: Vec<[f64; 4]>,
 }
 
 impl<D: Dim> NodalFields<D> {
@@ -553,7 +557,32 @@ impl<D: Dim> NodalFields<D> {
             force: vec![D::Vector::default(); n],
             active: vec![false; n],
             active_runs: ActiveRuns::default(),
+            four_lane: if D::N == 3 {
+                vec![[0.0; 4]; n]
+            } else {
+                Vec::new()
+            },
         }
+    }
+
+    /// Moves the momenta (and, `with_mass`, the masses) a four-lane scatter summed into
+    /// `four_lane` to their fields on the active nodes, leaving `four_lane` zero.
+    pub(crate) fn take_four_lane(&mut self, with_mass: bool) {
+        let runs = &self.active_runs;
+        runs.update3(
+            &mut self.momentum,
+            &mut self.mass,
+            &mut self.four_lane,
+            |_, p, m, pm| {
+                for c in 0..D::N {
+                    p[c] = pm[c];
+                }
+                if with_mass {
+                    *m = pm[3];
+                }
+                *pm = [0.0; 4];
+            },
+        );
     }
 
     /// Zeroes every field on the last step's active nodes, the only nodes where a field can be

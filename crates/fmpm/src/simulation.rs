@@ -595,6 +595,7 @@ impl<D: Dim> Simulation<D> {
             + bytes(&n.momentum_copy)
             + bytes(&n.force)
             + bytes(&n.active)
+            + bytes(&n.four_lane)
             + bytes(&self.scratch.velocity)
             + bytes(&self.scratch.acceleration)
             + bytes(&self.scratch.increment)

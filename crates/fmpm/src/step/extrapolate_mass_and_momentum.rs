@@ -11,6 +11,7 @@
 
 use crate::dim::{axpy, Dim};
 use crate::grid::{NodalFields, RegularGrid};
+use crate::lanes::F64x4;
 use crate::particles::ParticleSet;
 use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
@@ -28,8 +29,12 @@ pub fn extrapolate_mass_and_momentum<D: Dim>(
     nodes: &mut NodalFields<D>,
     consistent_mass: Option<&mut ConsistentMass<D>>,
 ) {
+    let four_lanes = sums_in_four_lanes(particles, shapes, nodes);
     scatter_momentum(particles, shapes, grid, plan, nodes, true);
     nodes.find_active_runs();
+    if four_lanes {
+        nodes.take_four_lane(true);
+    }
     nodes
         .active_runs
         .copy(&mut nodes.momentum_copy, &nodes.momentum);
@@ -47,14 +52,36 @@ pub(crate) fn reextrapolate_momentum<D: Dim>(
     plan: &ScatterPlan,
     nodes: &mut NodalFields<D>,
 ) {
-    nodes
-        .active_runs
-        .fill(&mut nodes.momentum, D::Vector::default());
+    let four_lanes = sums_in_four_lanes(particles, shapes, nodes);
+    if !four_lanes {
+        nodes
+            .active_runs
+            .fill(&mut nodes.momentum, D::Vector::default());
+    }
     scatter_momentum(particles, shapes, grid, plan, nodes, false);
+    if four_lanes {
+        // Replaces every active node's momentum; the others are zero.
+        nodes.take_four_lane(false);
+    }
+}
+
+/// True when [`scatter_momentum`] sums into `nodes.four_lane`: 3D separable windows without
+/// velocity-gradient tracking.
+fn sums_in_four_lanes<D: Dim>(
+    particles: &ParticleSet<D>,
+    shapes: &ShapeBuffers<D>,
+    nodes: &NodalFields<D>,
+) -> bool {
+    !nodes.four_lane.is_empty()
+        && shapes.lines().is_some()
+        && particles.velocity_gradient.is_empty()
 }
 
 /// p_i += Σ_p S_ip m_p v_p (the affine v_p + L_p(x_i − x_p) with velocity-gradient tracking,
 /// x_p = Σ_i S_ip x_i); with `with_mass` also m_i += Σ_p S_ip m_p and the active flags.
+///
+/// Where [`sums_in_four_lanes`], the sums go to `nodes.four_lane` instead, for the caller to
+/// move with [`NodalFields::take_four_lane`] once the active runs are known.
 fn scatter_momentum<D: Dim>(
     particles: &ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
@@ -63,10 +90,25 @@ fn scatter_momentum<D: Dim>(
     nodes: &mut NodalFields<D>,
     with_mass: bool,
 ) {
+    let affine = !particles.velocity_gradient.is_empty();
+    let four_lanes = sums_in_four_lanes(particles, shapes, nodes);
+    if let Some(lines) = shapes.lines().filter(|_| four_lanes) {
+        let (m, v) = (&particles.mass, &particles.velocity);
+        let ahead = |p| {
+            shapes.prefetch(p);
+            prefetch(m, p);
+            prefetch(v, p);
+        };
+        let sums = Disjoint::new(&mut nodes.four_lane);
+        let active = Disjoint::new(&mut nodes.active);
+        with_window_width!(lines.width(), W => plan.for_each_prefetching(ahead, |p| {
+            scatter_four_lanes::<D, W>(&lines, p, m[p], &v[p], &sums, with_mass.then_some(&active))
+        }));
+        return;
+    }
     let mass = Disjoint::new(&mut nodes.mass);
     let momentum = Disjoint::new(&mut nodes.momentum);
     let active = Disjoint::new(&mut nodes.active);
-    let affine = !particles.velocity_gradient.is_empty();
     let (m, v) = (&particles.mass, &particles.velocity);
     let ahead = |p| {
         shapes.prefetch(p);
@@ -164,6 +206,101 @@ fn scatter_on_lines<D: Dim, const W: usize>(
                 a_new[k] |= (line.x_mask >> k) & 1 != 0;
             }
             (*m_line, *a_line) = (m_new, a_new);
+        }
+    }
+}
+
+/// [`scatter_on_lines`] in 3D with momentum and mass side by side: node k of a line gets
+/// w_k·[v_x v_y v_z 1] (w_k·[v 0] without the mass), one four-lane read-modify-write. Lane by
+/// lane the products and sums of the three-component form (w·1 = w exactly), so the sums are
+/// bit for bit the same. Must run inside [`ScatterPlan::for_each`].
+#[inline(always)]
+fn scatter_four_lanes<D: Dim, const W: usize>(
+    lines: &Lines<'_, D>,
+    p: usize,
+    m_p: f64,
+    v_p: &D::Vector,
+    sums: &Disjoint<'_, [f64; 4]>,
+    active: Option<&Disjoint<'_, bool>>,
+) {
+    let (sums, active) = (sums.local(), active.map(|a| a.local()));
+    let mut v = [0.0; 4];
+    for c in 0..D::N {
+        v[c] = v_p[c];
+    }
+    v[3] = if active.is_some() { 1.0 } else { 0.0 };
+    let v = F64x4::from_array(v);
+    for line in lines.of(p) {
+        let s = *line.s;
+        // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
+        let line_sums = unsafe { sums.get_line::<W>(line.first) };
+        for k in 0..W {
+            let w = s[k] * line.syz * m_p;
+            line_sums[k] = F64x4::from_array(line_sums[k])
+                .add_product(F64x4::splat(w), v)
+                .to_array();
+        }
+        if let Some(active) = &active {
+            // SAFETY: as above.
+            let a_line = unsafe { active.get_line::<W>(line.first) };
+            let mut a_new = *a_line;
+            for (k, a) in a_new.iter_mut().enumerate() {
+                *a |= (line.x_mask >> k) & 1 != 0;
+            }
+            *a_line = a_new;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dim::D3;
+    use crate::model::ShapeFunction;
+    use crate::update::full_mass_tests::block;
+
+    /// Mass, momentum and active flags, as bits.
+    fn nodal_bits(nodes: &NodalFields<D3>) -> Vec<u64> {
+        let mut bits: Vec<u64> = nodes.mass.iter().map(|m| m.to_bits()).collect();
+        bits.extend(nodes.momentum.iter().flatten().map(|p| p.to_bits()));
+        bits.extend(nodes.active.iter().map(|&a| u64::from(a)));
+        bits
+    }
+
+    #[test]
+    fn the_four_lane_3d_scatters_give_the_three_component_sums_bit_for_bit() {
+        for shape in [
+            ShapeFunction::Classic,
+            ShapeFunction::UGimp,
+            ShapeFunction::B2Gimp,
+        ] {
+            // The block's extrapolation ran with the four-lane sums.
+            let mut sim = block::<D3>(shape, false);
+            assert!(!sim.nodes.four_lane.is_empty());
+            let four = nodal_bits(&sim.nodes);
+            assert!(sim.nodes.four_lane.iter().all(|pm| *pm == [0.0; 4]));
+            // The same extrapolation with three-component sums.
+            let s = &mut sim;
+            let kept = std::mem::take(&mut s.nodes.four_lane);
+            s.nodes.clear();
+            extrapolate_mass_and_momentum(
+                &s.particles,
+                &s.shapes,
+                &s.grid,
+                &s.scatter,
+                &mut s.nodes,
+                None,
+            );
+            assert_eq!(four, nodal_bits(&s.nodes), "{shape:?}: extrapolation");
+            // The re-extrapolation of changed velocities, both ways.
+            for (p, v) in s.particles.velocity.iter_mut().enumerate() {
+                v[1] += (p as f64).sin();
+            }
+            reextrapolate_momentum(&s.particles, &s.shapes, &s.grid, &s.scatter, &mut s.nodes);
+            let three = nodal_bits(&s.nodes);
+            s.nodes.four_lane = kept;
+            reextrapolate_momentum(&s.particles, &s.shapes, &s.grid, &s.scatter, &mut s.nodes);
+            assert_eq!(three, nodal_bits(&s.nodes), "{shape:?}: re-extrapolation");
         }
     }
 }

@@ -229,7 +229,7 @@ impl<D: Dim> FourLaneLoop<'_, D> {
 }
 
 #[cfg(test)]
-pub(super) mod tests {
+pub(crate) mod tests {
     //! The loop against the consistent-mass solution m̃ v = p, solved directly, and its boundary
     //! conditions.
 
@@ -240,7 +240,7 @@ pub(super) mod tests {
 
     /// A block filling a small grid (windows reach the edge nodes), with a non-uniform velocity
     /// field and, `with_bc`, a face clamped at x = 0, after the mass extrapolation.
-    pub(in crate::update) fn block<D: Dim>(shape: ShapeFunction, with_bc: bool) -> Simulation<D> {
+    pub(crate) fn block<D: Dim>(shape: ShapeFunction, with_bc: bool) -> Simulation<D> {
         let axis = |hi: f64| AxisSpec::with_cell_size(0.0, hi, 1.0);
         let (analysis, axes, geometry) = if D::N == 2 {
             let body = Geometry::Rect {

@@ -39,4 +39,6 @@ pub(crate) use consistent_mass::{
     for_step as consistent_mass_for_step, pays as consistent_mass_pays,
 };
 pub(crate) use full_mass::full_mass_loop;
+#[cfg(test)]
+pub(crate) use full_mass::tests as full_mass_tests;
 pub(crate) use kernels::{move_particles, Flip, Fmpm, Xpic};

@@ -397,40 +397,21 @@ mod tests {
     use super::*;
     use crate::dim::{D2, D3};
     use crate::model::*;
-    use crate::simulation::{NodalScratch, Simulation};
-    use crate::update::full_mass::tests::block;
-    use crate::update::full_mass_loop;
+    use crate::simulation::Simulation;
+    use crate::update::full_mass::tests::{block, run_loop};
 
     /// v(k) from the loop seeded with p/m, by the particles' form or with the assembled
     /// matrix, and the BC reactions the loop booked (as in the particle update).
     fn loop_result<D: Dim>(sim: &mut Simulation<D>, k: usize, matrix: bool) -> Vec<f64> {
-        let n = sim.grid.node_count();
-        let v: Vec<D::Vector> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
-        let mut scratch = NodalScratch {
-            increment: v.clone(),
-            velocity: v,
-            acceleration: vec![D::Vector::default(); n],
-            correction: vec![D::Vector::default(); n],
-            consistent_mass: None,
-            four_lane: [Vec::new(), Vec::new()],
-        };
-        if matrix {
-            let width = sim.method.shape.nodes_per_axis();
-            let mut m = ConsistentMass::new(width, sim.grid.node_stride.as_ref(), n);
-            m.assemble(&sim.shapes, &sim.scatter, &sim.particles.mass, &sim.nodes);
-            scratch.consistent_mass = Some(m);
-        }
-        sim.bcs.reaction.iter_mut().for_each(|r| *r = 0.0);
-        full_mass_loop(
-            k,
-            &sim.shapes,
-            &sim.scatter,
-            &sim.particles.mass,
-            &sim.nodes,
-            &mut sim.bcs,
-            &mut scratch,
-            Some(0.25),
-        );
+        let scratch = run_loop(sim, k, Some(0.25), |sim, scratch| {
+            if matrix {
+                let width = sim.method.shape.nodes_per_axis();
+                let n = sim.grid.node_count();
+                let mut m = ConsistentMass::new(width, sim.grid.node_stride.as_ref(), n);
+                m.assemble(&sim.shapes, &sim.scatter, &sim.particles.mass, &sim.nodes);
+                scratch.consistent_mass = Some(m);
+            }
+        });
         // Every padded increment is left zero for the next loop.
         if let Some(m) = &scratch.consistent_mass {
             assert!(m

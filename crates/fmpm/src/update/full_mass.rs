@@ -336,18 +336,27 @@ pub(crate) mod tests {
         sim
     }
 
-    /// v(k) from the loop with p/m as the seed.
-    fn loop_velocity(sim: &mut Simulation<D2>, k: usize) -> Vec<[f64; 2]> {
+    /// The scratch after orders 2..=k of the loop seeded with p/m (`scratch.velocity` holds
+    /// v(k)), the loop's form chosen by `prepare` (a matrix, four-lane fields, or neither),
+    /// the BC reactions booked with Δt = `reaction_dt` from zero.
+    pub(crate) fn run_loop<D: Dim>(
+        sim: &mut Simulation<D>,
+        k: usize,
+        reaction_dt: Option<f64>,
+        prepare: impl FnOnce(&Simulation<D>, &mut NodalScratch<D>),
+    ) -> NodalScratch<D> {
         let n = sim.grid.node_count();
-        let v: Vec<[f64; 2]> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
+        let v: Vec<D::Vector> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
         let mut scratch = NodalScratch {
             increment: v.clone(),
             velocity: v,
-            acceleration: vec![[0.0; 2]; n],
-            correction: vec![[0.0; 2]; n],
+            acceleration: vec![D::Vector::default(); n],
+            correction: vec![D::Vector::default(); n],
             consistent_mass: None,
             four_lane: [Vec::new(), Vec::new()],
         };
+        prepare(sim, &mut scratch);
+        sim.bcs.reaction.iter_mut().for_each(|r| *r = 0.0);
         full_mass_loop(
             k,
             &sim.shapes,
@@ -356,9 +365,14 @@ pub(crate) mod tests {
             &sim.nodes,
             &mut sim.bcs,
             &mut scratch,
-            None,
+            reaction_dt,
         );
-        scratch.velocity
+        scratch
+    }
+
+    /// v(k) from the loop with p/m as the seed.
+    fn loop_velocity(sim: &mut Simulation<D2>, k: usize) -> Vec<[f64; 2]> {
+        run_loop(sim, k, None, |_, _| {}).velocity
     }
 
     /// The consistent mass matrix m̃ = Sᵀ M S on the active nodes (dense), and their numbers.
@@ -533,29 +547,11 @@ pub(crate) mod tests {
             let n = sim.grid.node_count();
             for k in [2, 4] {
                 let mut run = |four_lanes: bool| {
-                    let v: Vec<[f64; 3]> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
-                    let mut scratch = NodalScratch {
-                        increment: v.clone(),
-                        velocity: v,
-                        acceleration: vec![[0.0; 3]; n],
-                        correction: vec![[0.0; 3]; n],
-                        consistent_mass: None,
-                        four_lane: [Vec::new(), Vec::new()],
-                    };
-                    if four_lanes {
-                        scratch.four_lane = std::array::from_fn(|_| vec![[0.0; 4]; n]);
-                    }
-                    sim.bcs.reaction.iter_mut().for_each(|r| *r = 0.0);
-                    full_mass_loop(
-                        k,
-                        &sim.shapes,
-                        &sim.scatter,
-                        &sim.particles.mass,
-                        &sim.nodes,
-                        &mut sim.bcs,
-                        &mut scratch,
-                        Some(0.5),
-                    );
+                    let scratch = run_loop(&mut sim, k, Some(0.5), |_, scratch| {
+                        if four_lanes {
+                            scratch.four_lane = std::array::from_fn(|_| vec![[0.0; 4]; n]);
+                        }
+                    });
                     // The four-lane fields are left zero for the next loop.
                     assert!(scratch.four_lane.iter().flatten().all(|v| *v == [0.0; 4]));
                     let mut bits: Vec<u64> = scratch

@@ -144,7 +144,7 @@ pub struct NodalScratch<D: Dim> {
     /// FMPM/XPIC correction Σ_p M_p S_pi Σ_j S_pj Δv_j.
     pub correction: Vec<D::Vector>,
     /// In 3D on separable windows, the loop's increment and correction as four lanes per node
-    /// (the fourth zero), one 256-bit value each ([`crate::update::full_mass_loop`]).
+    /// (the fourth zero), one 256-bit value each (the loop's `FourLaneLoop`).
     pub four_lane: [Vec<[f64; 4]>; 2],
     /// The step's consistent mass matrix for the FMPM/XPIC loop, kept on separable windows
     /// when a scheduled order pays for it (`crate::update::consistent_mass`), assembled on

@@ -161,7 +161,7 @@ impl<'a, D: Dim> Lines<'a, D> {
 }
 
 /// One particle's separable window ([`Lines::window`]): line (y, z) starts at node
-/// `base + y·stride_y + z·stride_z` and has S = s_x[k]·s_y[y]·s_z[z] at node k.
+/// `base + y·stride_y + z·stride_z` and has S = `s_x[k]·s_y[y]·s_z[z]` at node k.
 #[derive(Debug, Clone)]
 pub struct Window<'a> {
     /// First node of the window.

@@ -207,7 +207,7 @@ impl<D: Dim> ConsistentMass<D> {
 
     /// Runs orders 2..=`order` of the loop with the assembled matrix: on entry `increment`
     /// holds Δv(1) and `total` the running sum, on exit `total` holds v(k). The same recursion
-    /// and BC handling as the particles' form ([`super::full_mass_loop`]).
+    /// and BC handling as the particles' form (`update::full_mass_loop`).
     pub fn run_loop(
         &mut self,
         order: usize,

@@ -20,6 +20,10 @@ use crate::simulation::NodalScratch;
 /// Runs orders 2..=`order` of the loop. On entry `scratch.increment` holds Δv(1) and
 /// `scratch.velocity` the running sum; on exit `scratch.velocity` holds the result.
 /// `reaction_dt` is `Some(Δt)` in the particle pass, where zeroed momentum counts as reaction.
+///
+/// Each order's M̃Δv is formed with the step's assembled consistent mass matrix where the step
+/// assembled one ([`super::ConsistentMass`], 2D), through the particles with four lanes per
+/// node in 3D on separable windows ([`FourLaneLoop`]), or through the particles below.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn full_mass_loop<D: Dim>(
     order: usize,
@@ -148,6 +152,8 @@ struct FourLaneLoop<'a, D: Dim> {
 }
 
 impl<D: Dim> FourLaneLoop<'_, D> {
+    /// [`full_mass_loop`] with `inc4` and `q4` (zero on entry, left zero) as the loop's
+    /// increment and correction.
     #[allow(clippy::too_many_arguments)]
     fn run(
         &self,

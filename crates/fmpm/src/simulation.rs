@@ -419,15 +419,21 @@ impl<D: Dim> Simulation<D> {
         };
         let nodes = NodalFields::new(grid.node_count());
         let loop_len = |len: usize| if max_order > 1 { len } else { 0 };
+        let shapes = ShapeBuffers::new(method.shape, &grid, n, model.analysis.is_axisymmetric());
+        // In 3D on separable windows the loop keeps its correction in four lanes instead.
+        let four_lane_loop = D::N == 3 && max_order > 1 && shapes.lines().is_some();
         let mut scratch = NodalScratch {
             velocity: vec![D::Vector::default(); grid.node_count()],
             acceleration: vec![D::Vector::default(); grid.node_count()],
             increment: vec![D::Vector::default(); loop_len(grid.node_count())],
-            correction: vec![D::Vector::default(); loop_len(grid.node_count())],
+            correction: if four_lane_loop {
+                Vec::new()
+            } else {
+                vec![D::Vector::default(); loop_len(grid.node_count())]
+            },
             consistent_mass: None,
             four_lane: [Vec::new(), Vec::new()],
         };
-        let shapes = ShapeBuffers::new(method.shape, &grid, n, model.analysis.is_axisymmetric());
         let matrix_may_pay = model.custom_tasks.iter().any(|task| match task {
             CustomTask::PeriodicXpic(spec) => consistent_mass_pays(
                 D::N,
@@ -437,7 +443,7 @@ impl<D: Dim> Simulation<D> {
             ),
             CustomTask::AdjustTimeStep(_) => false,
         });
-        if D::N == 3 && max_order > 1 && shapes.lines().is_some() {
+        if four_lane_loop {
             scratch.four_lane = std::array::from_fn(|_| vec![[0.0; 4]; grid.node_count()]);
         }
         if matrix_may_pay && shapes.lines().is_some() {

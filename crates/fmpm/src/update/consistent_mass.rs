@@ -79,6 +79,17 @@ pub(crate) fn for_step<D: Dim>(
         .filter(|m| pays(D::N, m.width, update, strain_update))
 }
 
+/// Stencil rows per node for windows of `width` nodes: one per y (and z) offset, 2W − 1 of
+/// them per axis.
+const fn stencil_rows<D: Dim>(width: usize) -> usize {
+    let span = 2 * width - 1;
+    if D::N == 3 {
+        span * span
+    } else {
+        span
+    }
+}
+
 /// Stencil rows zeroed per parallel task (256 kB).
 const ZERO_CHUNK: usize = 4096;
 
@@ -131,12 +142,7 @@ impl<D: Dim> ConsistentMass<D> {
 
     /// Stencil rows (y and z offsets) per node.
     fn rows_per_node(&self) -> usize {
-        let span = 2 * self.width - 1;
-        if D::N == 3 {
-            span * span
-        } else {
-            span
-        }
+        stencil_rows::<D>(self.width)
     }
 
     /// Bytes held.
@@ -259,7 +265,7 @@ fn add_particle<D: Dim, const W: usize>(
 ) {
     let rows = rows.local();
     let span = 2 * W - 1;
-    let per_node = if D::N == 3 { span * span } else { span };
+    let per_node = stencil_rows::<D>(W);
     let window = lines.window(p);
     let (sx, sy) = (&window.rows[0].s, &window.rows[1].s);
     let sz = if D::N == 3 {
@@ -353,11 +359,7 @@ impl<D: Dim> OrderPass<'_, D> {
         total: &mut D::Vector,
     ) {
         let span = 2 * W - 1;
-        let (z_span, per_node) = if D::N == 3 {
-            (span, span * span)
-        } else {
-            (1, span)
-        };
+        let (z_span, per_node) = (if D::N == 3 { span } else { 1 }, stencil_rows::<D>(W));
         let [sy, sz] = self.stride;
         let dv = self.current[self.halo + i];
         if self.add_previous {

@@ -10,15 +10,21 @@
 //!
 //! On separable windows of width W a node couples only with the nodes within W − 1 of it along
 //! each axis, so each active node keeps a dense stencil: (2W − 1)^(D−1) rows (the y and z
-//! offsets), each the 2W − 1 values of the x offsets in one 64-byte [`StencilRow`]. In exact
-//! arithmetic the product equals the particles' form; in floating point its sums run in another
-//! order, so the two agree to rounding (the tests hold them to 1e-12 relative), and each is
-//! deterministic for any thread count: the assembly follows the scatter plan, the product sums
-//! each node's stencil in one fixed order.
+//! offsets) of the 2W − 1 values of the x offsets. M̃ is symmetric, so a node keeps only the
+//! upper half of its stencil, the rows of the offsets at or after (0, 0) in (z, y) order, each
+//! in one 64-byte [`StencilRow`] that the assembly updates whole; the product reads a lower
+//! row's entries from the upper rows of the neighbours they couple with (M̃_ij = M̃_ji),
+//! stored a row or two of nodes before and so still in cache. Against whole stencils that
+//! takes a third of the assembly's additions and 40% of the bytes the products stream, which
+//! bound them. In exact arithmetic the product equals the particles' form; in floating point its sums run in
+//! another order, so the two agree to rounding (the tests hold them to 1e-12 relative), and
+//! each is deterministic for any thread count: the assembly follows the scatter plan, the
+//! product sums each node's stencil in one fixed order.
 //!
-//! Where it pays: in 2D a uGIMP row is 25 values, fewer bytes than the shape rows of the ~4
-//! particles per active node that a particle pass reads, and one product costs about a third
-//! of a particle pass; the assembly (81 products per particle) about two. In 3D a row is 125
+//! Where it pays: in 2D a uGIMP half stencil is 3 rows of 64 bytes, fewer bytes than the shape
+//! rows of the ~4 particles per active node that a particle pass reads, and one product costs
+//! about a third of a particle pass; the assembly (54 products per particle, in 18 row
+//! additions) about two. In 3D a row is 125
 //! values (1.6 kB per node with the padding), more than the particles' shape data it replaces,
 //! and the product measured slower than the particle pass: 3D keeps the particle form.
 
@@ -49,10 +55,10 @@ fn loops_per_step(update: ParticleUpdate, strain_update: StrainUpdate) -> usize 
 /// True when assembling M̃ once costs less than the particle passes it replaces on a `dims`-D
 /// step with windows of `width` nodes: (order − 1) per loop ([`loops_per_step`]).
 ///
-/// From the benchmark cases (`docs/performance.md`), in units of one particle pass: in 2D the
-/// assembly costs about 2 and a product 0.35 for uGIMP and Classic (4 passes pay, 3 break
-/// even), and with B2GIMP's 4-node windows the assembly about 5 (9 passes gain 3%). 3D never
-/// pays (see the module notes).
+/// From the benchmark cases (`docs/performance.md`, side by side): in 2D with uGIMP 4 passes
+/// pay (FMPM(3), USAVG+: 6 passes, −10% a step) and 3 do not (FMPM(2): +7.5%); with B2GIMP's
+/// 4-node windows 9 pay (FMPM(4): −9%) and 6 do not (FMPM(3): +15%). 3D never pays (see the
+/// module notes).
 pub(crate) fn pays(
     dims: usize,
     width: usize,
@@ -62,7 +68,7 @@ pub(crate) fn pays(
     let passes = loops_per_step(update, strain_update) * update.order().saturating_sub(1);
     match (dims, width) {
         (2, ..=3) => passes >= 4,
-        (2, _) => passes >= 12,
+        (2, _) => passes >= 9,
         _ => false,
     }
 }
@@ -90,11 +96,22 @@ const fn stencil_rows<D: Dim>(width: usize) -> usize {
     }
 }
 
+/// Rows of the upper half of a stencil: those of the offsets at or after (0, 0) in (z, y)
+/// order, from row [`center_row`] on.
+const fn upper_rows<D: Dim>(width: usize) -> usize {
+    stencil_rows::<D>(width) - center_row::<D>(width)
+}
+
+/// The stencil row of offset (0, 0): the rows before it are the lower half.
+const fn center_row<D: Dim>(width: usize) -> usize {
+    (stencil_rows::<D>(width) - 1) / 2
+}
+
 /// Stencil rows zeroed per parallel task (256 kB).
 const ZERO_CHUNK: usize = 4096;
 
-/// One stencil row: the values of the x offsets −(W − 1)..=W − 1 at one y (and z) offset, 2W − 1
-/// ≤ 7 of them, in one aligned cache line that the assembly updates whole.
+/// One stencil row as the assembly sums it: the values of the x offsets −(W − 1)..=W − 1 at
+/// one y (and z) offset, 2W − 1 ≤ 7 of them, in one aligned cache line that it updates whole.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(64))]
 struct StencilRow([f64; 8]);
@@ -107,13 +124,15 @@ pub struct ConsistentMass<D: Dim> {
     width: usize,
     /// Node strides along y and z (x is 1; z is 0 in 2D).
     stride: [usize; 2],
-    /// Rank of each active node among the active nodes, its stencil's place (other entries
-    /// are stale).
+    /// Rank of each active node among the active nodes, its stencil's place, node i at
+    /// `halo + i`; every other node and the padding hold the rank one past the last, whose
+    /// upper rows are zero.
     rank: Vec<u32>,
     /// Rank of the first node of each active run.
     run_rank: Vec<u32>,
-    /// The stencils, `rows_per_node` rows per active node, in rank order.
-    rows: Vec<StencilRow>,
+    /// The upper halves of the stencils as assembled, [`upper_rows`] per active node, in rank
+    /// order.
+    upper: Vec<StencilRow>,
     /// Nodes of padding before and after the increments: the farthest stencil offset.
     halo: usize,
     /// The current and the next increment, node i at `halo + i`, zero off the active nodes.
@@ -131,24 +150,19 @@ impl<D: Dim> ConsistentMass<D> {
         ConsistentMass {
             width,
             stride,
-            rank: vec![0; nodes],
+            rank: vec![0; nodes + 2 * halo],
             run_rank: Vec::new(),
-            rows: Vec::new(),
+            upper: Vec::new(),
             halo,
             padded: std::array::from_fn(|_| vec![D::Vector::default(); nodes + 2 * halo]),
             assembled: false,
         }
     }
 
-    /// Stencil rows (y and z offsets) per node.
-    fn rows_per_node(&self) -> usize {
-        stencil_rows::<D>(self.width)
-    }
-
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of_val(&self.rank[..])
-            + self.rows.capacity() * size_of::<StencilRow>()
+            + self.upper.capacity() * size_of::<StencilRow>()
             + 2 * std::mem::size_of_val(&self.padded[0][..])
     }
 
@@ -182,7 +196,9 @@ impl<D: Dim> ConsistentMass<D> {
             self.run_rank.push(count);
             count += end - first;
         }
-        let rank = Disjoint::new(&mut self.rank);
+        // Every other node, and the padding, points at the zero stencil after the last.
+        self.rank.fill(count);
+        let rank = Disjoint::new(&mut self.rank[self.halo..]);
         runs.par_iter()
             .zip(&self.run_rank)
             .with_min_len(RUNS_PER_TASK)
@@ -192,19 +208,19 @@ impl<D: Dim> ConsistentMass<D> {
                     unsafe { *rank.get(i as usize) = first_rank + k as u32 };
                 }
             });
-        let len = count as usize * self.rows_per_node();
-        if self.rows.len() < len {
-            self.rows.resize(len, StencilRow::default());
+        let len = (count as usize + 1) * upper_rows::<D>(self.width);
+        if self.upper.len() < len {
+            self.upper.resize(len, StencilRow::default());
         }
-        self.rows[..len]
+        self.upper[..len]
             .par_chunks_mut(ZERO_CHUNK)
             .for_each(|rows| rows.fill(StencilRow::default()));
-        let rows = Disjoint::new(&mut self.rows);
+        let rows = Disjoint::new(&mut self.upper);
         let ahead = |p| {
             shapes.prefetch(p);
             prefetch(particle_mass, p);
         };
-        let (rank, stride) = (&self.rank, self.stride);
+        let (rank, stride) = (&self.rank[self.halo..], self.stride);
         with_window_width!(self.width, W => plan.for_each_prefetching(ahead, |p| {
             add_particle::<D, W>(&lines, p, particle_mass[p], rank, stride, &rows)
         }));
@@ -229,7 +245,8 @@ impl<D: Dim> ConsistentMass<D> {
         for order_k in 2..=order {
             let [current, next] = &mut self.padded;
             let pass = OrderPass {
-                rows: &self.rows,
+                upper: &self.upper,
+                rank: &self.rank,
                 stride: self.stride,
                 halo: h,
                 nodes,
@@ -265,7 +282,7 @@ fn add_particle<D: Dim, const W: usize>(
 ) {
     let rows = rows.local();
     let span = 2 * W - 1;
-    let per_node = stencil_rows::<D>(W);
+    let (per_node, center) = (upper_rows::<D>(W), center_row::<D>(W));
     let window = lines.window(p);
     let (sx, sy) = (&window.rows[0].s, &window.rows[1].s);
     let sz = if D::N == 3 {
@@ -292,17 +309,20 @@ fn add_particle<D: Dim, const W: usize>(
             let rank_c0 = rank[first_a + c0] as usize;
             let node_rows: [usize; W] = std::array::from_fn(|c| (rank_c0 + shift[c]) * per_node);
             let weight_a = m_p * (sy[ya] * sz[za]);
-            for zb in window.z.clone() {
-                for yb in window.y.clone() {
+            // The upper half only: offsets (dy, dz) at or after (0, 0) in (z, y) order.
+            for zb in za..window.z.end {
+                let y_first = if zb == za { ya } else { window.y.start };
+                for yb in y_first..window.y.end {
                     let coefficient = F64x8::splat(weight_a * (sy[yb] * sz[zb]));
                     let mut offset_row = yb + W - 1 - ya;
                     if D::N == 3 {
                         offset_row += (zb + W - 1 - za) * span;
                     }
+                    let upper_row = offset_row - center;
                     for c in 0..W {
                         // SAFETY: the plan keeps concurrently visited particles node-disjoint,
                         // and the row belongs to a node of this window.
-                        let row = unsafe { rows.get(node_rows[c] + offset_row) };
+                        let row = unsafe { rows.get(node_rows[c] + upper_row) };
                         (F64x8::from_array(row.0) + coefficient * outer[c]).store(&mut row.0);
                     }
                 }
@@ -313,7 +333,10 @@ fn add_particle<D: Dim, const W: usize>(
 
 /// One order of the loop over the active nodes.
 struct OrderPass<'a, D: Dim> {
-    rows: &'a [StencilRow],
+    /// The upper halves of the stencils.
+    upper: &'a [StencilRow],
+    /// The padded ranks.
+    rank: &'a [u32],
     stride: [usize; 2],
     halo: usize,
     nodes: &'a NodalFields<D>,
@@ -349,7 +372,11 @@ impl<D: Dim> OrderPass<'_, D> {
             });
     }
 
-    /// The pass at node `i` of rank `rank`.
+    /// The pass at node `i` of rank `rank`. The stencil's upper rows are the node's own; an
+    /// entry of a lower row, offset d to node j = i + d, is M̃_ij = M̃_ji, node j's upper entry
+    /// at offset −d (row R − 1 − r, lane 2W − 2 − l). Where j is inactive or beyond the grid
+    /// its rank is the zero stencil's; offsets that wrap around a grid line land on entries no
+    /// window wrote, which are zero too.
     #[inline(always)]
     fn node<const W: usize>(
         &self,
@@ -359,29 +386,48 @@ impl<D: Dim> OrderPass<'_, D> {
         total: &mut D::Vector,
     ) {
         let span = 2 * W - 1;
-        let (z_span, per_node) = (if D::N == 3 { span } else { 1 }, stencil_rows::<D>(W));
+        let (rows, center, per_upper) =
+            (stencil_rows::<D>(W), center_row::<D>(W), upper_rows::<D>(W));
         let [sy, sz] = self.stride;
         let dv = self.current[self.halo + i];
         if self.add_previous {
             axpy::<D>(total, 1.0, &dv);
         }
-        let stencil = &self.rows[rank * per_node..][..per_node];
-        // Node i sits at halo + i; offset (dx, dy, dz) = (ox, oy, oz) − (W − 1).
+        let own = &self.upper[rank * per_upper..][..per_upper];
+        // Node i sits at halo + i in the increments and the ranks; row r starts at offset
+        // (−(W − 1), dy, dz), dy = r mod span − (W − 1), dz = r div span − (W − 1).
         let corner = self.halo + i - (W - 1) * (1 + sy + sz);
+        let row_start = |r: usize| {
+            let (oy, oz) = if D::N == 3 {
+                (r % span, r / span)
+            } else {
+                (r, 0)
+            };
+            corner + oy * sy + oz * sz
+        };
         // Each row is summed on its own, then added to q: independent chains instead of one
         // long one.
         let mut q = D::Vector::default();
-        for oz in 0..z_span {
-            for oy in 0..span {
-                let coefficients = &stencil[oz * span + oy].0;
-                let first = corner + oz * sz + oy * sy;
-                let neighbours = &self.current[first..first + span];
-                let mut along = D::Vector::default();
-                for ox in 0..span {
-                    axpy::<D>(&mut along, coefficients[ox], &neighbours[ox]);
-                }
-                axpy::<D>(&mut q, 1.0, &along);
+        for r in 0..center {
+            let first = row_start(r);
+            let (neighbours, ranks) = (&self.current[first..first + span], &self.rank[first..]);
+            let opposite = rows - 1 - r - center;
+            let mut along = D::Vector::default();
+            for ox in 0..span {
+                let coefficient = self.upper[ranks[ox] as usize * per_upper + opposite].0;
+                axpy::<D>(&mut along, coefficient[span - 1 - ox], &neighbours[ox]);
             }
+            axpy::<D>(&mut q, 1.0, &along);
+        }
+        for r in center..rows {
+            let first = row_start(r);
+            let coefficients = &own[r - center].0;
+            let neighbours = &self.current[first..first + span];
+            let mut along = D::Vector::default();
+            for ox in 0..span {
+                axpy::<D>(&mut along, coefficients[ox], &neighbours[ox]);
+            }
+            axpy::<D>(&mut q, 1.0, &along);
         }
         let mut new = dv;
         let m = self.nodes.mass[i];
@@ -477,11 +523,13 @@ mod tests {
         let mut m = ConsistentMass::<D2>::new(3, sim.grid.node_stride.as_ref(), n);
         m.assemble(&sim.shapes, &sim.scatter, &sim.particles.mass, &sim.nodes);
         let sy = sim.grid.node_stride[1];
+        // Node i keeps the offsets dy = 0, 1, 2 (rows 0..3, lanes dx + 2); M̃ is symmetric.
+        let upper = |i: usize| &m.upper[m.rank[m.halo + i] as usize * 3..][..3];
         let entry = |i: usize, j: usize| {
             let dx = (j % sy) as isize - (i % sy) as isize;
             let dy = (j / sy) as isize - (i / sy) as isize;
-            let row = &m.rows[m.rank[i] as usize * 5 + (dy + 2) as usize];
-            row.0[(dx + 2) as usize]
+            let (node, dx, dy) = if dy >= 0 { (i, dx, dy) } else { (j, -dx, -dy) };
+            upper(node)[dy as usize].0[(dx + 2) as usize]
         };
         let mut direct = std::collections::HashMap::new();
         for p in 0..sim.particles.len() {
@@ -503,9 +551,12 @@ mod tests {
             }
         }
         for i in sim.nodes.active_runs.nodes() {
-            let row_sum: f64 = m.rows[m.rank[i] as usize * 5..][..5]
-                .iter()
-                .map(|r| r.0[..5].iter().sum::<f64>())
+            let (x, y) = ((i % sy) as isize, (i / sy) as isize);
+            let rows = (n / sy) as isize;
+            let row_sum: f64 = (-2..=2)
+                .flat_map(|dy| (-2..=2).map(move |dx| (x + dx, y + dy)))
+                .filter(|&(x, y)| (0..sy as isize).contains(&x) && (0..rows).contains(&y))
+                .map(|(x, y)| entry(i, (y * sy as isize + x) as usize))
                 .sum();
             let lumped = sim.nodes.mass[i];
             assert!((row_sum - lumped).abs() <= 1e-13 * lumped, "node {i}");
@@ -530,8 +581,8 @@ mod tests {
         assert!(pays(2, 3, fmpm(3), Usf));
         assert!(!pays(2, 3, xpic(4), UsavgPlus));
         assert!(pays(2, 3, xpic(5), UsavgPlus));
-        assert!(!pays(2, 4, fmpm(4), UsavgPlus));
-        assert!(pays(2, 4, fmpm(5), UsavgPlus));
+        assert!(!pays(2, 4, fmpm(3), UsavgPlus));
+        assert!(pays(2, 4, fmpm(4), UsavgPlus));
         assert!(!pays(3, 3, fmpm(8), UsavgPlus));
         assert!(!pays(2, 3, ParticleUpdate::Flip, UsavgPlus));
     }

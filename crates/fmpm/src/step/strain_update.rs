@@ -165,9 +165,13 @@ impl<D: Dim> StrainPass<'_, D> {
             }
         }
         let x = fields;
-        // Each material touches only the fields it keeps (Type 1 has no B, J or P).
+        // Each material touches only the fields it keeps (Type 1 has no B, J or P, so its J
+        // stays the finite one it started with and is not read: one stream fewer).
         match &self.materials[material as usize] {
-            Material::IsotropicElastic(m) => m.update_fields(&du, x.stress, x.def_grad, x.work),
+            Material::IsotropicElastic(m) => {
+                m.update_fields(&du, x.stress, x.def_grad, x.work);
+                x.stress.iter().all(|s| s.is_finite())
+            }
             other => {
                 let mut st = PointState {
                     stress: *x.stress,
@@ -184,9 +188,9 @@ impl<D: Dim> StrainPass<'_, D> {
                 *x.b = st.b;
                 *x.j = st.j;
                 *x.work = st.work;
+                x.stress.iter().all(|s| s.is_finite()) && x.j.is_finite()
             }
         }
-        x.stress.iter().all(|s| s.is_finite()) && x.j.is_finite()
     }
 
     /// The error for the lowest-numbered particle whose update failed, if any.

@@ -272,6 +272,8 @@ impl<D: Dim> ConsistentMass<D> {
 /// Adds particle `p`'s m_p S_pi S_pj to the stencils of its window's nodes. Must run inside
 /// [`ScatterPlan::for_each`]: every row written belongs to a node of the window.
 #[inline(always)]
+// The window indices also place each product in its stencil row.
+#[allow(clippy::needless_range_loop)]
 fn add_particle<D: Dim, const W: usize>(
     lines: &Lines<'_, D>,
     p: usize,

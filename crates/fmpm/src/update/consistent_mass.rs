@@ -110,6 +110,9 @@ const fn center_row<D: Dim>(width: usize) -> usize {
 /// Stencil rows zeroed per parallel task (256 kB).
 const ZERO_CHUNK: usize = 4096;
 
+/// Ranks reset per parallel task (256 kB).
+const RANK_CHUNK: usize = 65536;
+
 /// One stencil row as the assembly sums it: the values of the x offsets −(W − 1)..=W − 1 at
 /// one y (and z) offset, 2W − 1 ≤ 7 of them, in one aligned cache line that it updates whole.
 #[derive(Debug, Clone, Copy, Default)]
@@ -197,7 +200,9 @@ impl<D: Dim> ConsistentMass<D> {
             count += end - first;
         }
         // Every other node, and the padding, points at the zero stencil after the last.
-        self.rank.fill(count);
+        self.rank
+            .par_chunks_mut(RANK_CHUNK)
+            .for_each(|ranks| ranks.fill(count));
         let rank = Disjoint::new(&mut self.rank[self.halo..]);
         runs.par_iter()
             .zip(&self.run_rank)

@@ -257,7 +257,7 @@ mod tests {
     use super::*;
     use crate::dim::D3;
     use crate::model::ShapeFunction;
-    use crate::update::full_mass_tests::block;
+    use crate::update::full_mass_tests::{block, extrapolate};
 
     /// Mass, momentum and active flags, as bits.
     fn nodal_bits(nodes: &NodalFields<D3>) -> Vec<u64> {
@@ -283,14 +283,7 @@ mod tests {
             let s = &mut sim;
             let kept = std::mem::take(&mut s.nodes.four_lane);
             s.nodes.clear();
-            extrapolate_mass_and_momentum(
-                &s.particles,
-                &s.shapes,
-                &s.grid,
-                &s.scatter,
-                &mut s.nodes,
-                None,
-            );
+            extrapolate(s);
             assert_eq!(four, nodal_bits(&s.nodes), "{shape:?}: extrapolation");
             // The re-extrapolation of changed velocities, both ways.
             for (p, v) in s.particles.velocity.iter_mut().enumerate() {

@@ -331,15 +331,21 @@ pub(crate) mod tests {
             &c,
         )
         .expect("no CPDI domain in this test");
+        extrapolate(&mut sim);
+        sim
+    }
+
+    /// "Extrapolate Mass and Momentum" on `sim`'s nodes as they are (no consistent mass
+    /// matrix).
+    pub(crate) fn extrapolate<D: Dim>(sim: &mut Simulation<D>) {
         crate::step::extrapolate_mass_and_momentum(
-            &s.particles,
-            &s.shapes,
-            &s.grid,
-            &s.scatter,
-            &mut s.nodes,
+            &sim.particles,
+            &sim.shapes,
+            &sim.grid,
+            &sim.scatter,
+            &mut sim.nodes,
             None,
         );
-        sim
     }
 
     /// The scratch after orders 2..=k of the loop seeded with p/m (`scratch.velocity` holds

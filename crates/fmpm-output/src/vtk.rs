@@ -27,6 +27,7 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use fmpm::strain::biot_strain;
+use fmpm::tensor_storage::StoredDefGrad;
 use fmpm::{Dim, Simulation};
 
 use crate::paths::{create_parent, ArchivePaths};
@@ -182,7 +183,10 @@ pub fn write_vtu<D: Dim>(
         velocity.extend_from_slice(&D::to3(&pts.velocity[p]));
         displacement.extend((0..3).map(|k| x[k] - x0[k]));
         stress.extend_from_slice(&full_tensor(&sim.cauchy_stress(p), scale.stress));
-        strain.extend_from_slice(&full_tensor(&biot_strain(&pts.def_grad[p], D::N == 2), 1.0));
+        strain.extend_from_slice(&full_tensor(
+            &biot_strain(&pts.def_grad[p].to_matrix(), D::N == 2),
+            1.0,
+        ));
         material.push(pts.material[p] as i32 + 1);
         strain_energy.push(pts.mass[p] * pts.work_energy[p] * scale.energy);
     }

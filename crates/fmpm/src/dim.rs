@@ -4,6 +4,7 @@
 //! 3D runs on [`D3`]. Anything that must be a fixed-size array is an associated type, because
 //! stable Rust does no arithmetic on const parameters (see `shared/style.md`, B2).
 
+use crate::tensor_storage::{PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress, TensorsMut};
 use std::fmt::Debug;
 use std::ops::{Index, IndexMut};
 
@@ -39,7 +40,18 @@ pub trait Dim: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
         + Index<usize, Output = usize>
         + IndexMut<usize>
         + AsRef<[usize]>;
+    /// A particle's stress as stored ([`crate::tensor_storage`]): the four in-plane entries in
+    /// 2D, all six in 3D.
+    type Stress: StoredStress;
+    /// A particle's deformation gradient as stored: five entries in 2D, nine in 3D.
+    type DefGrad: StoredDefGrad;
 
+    /// The stored tensors of one particle in their layout, for the kernels that update them
+    /// in place.
+    fn tensors_mut<'a>(
+        stress: &'a mut Self::Stress,
+        def_grad: &'a mut Self::DefGrad,
+    ) -> TensorsMut<'a>;
     /// The vector with the first `N` entries of `v` (the rest is ignored).
     fn from3(v: [f64; 3]) -> Self::Vector;
     /// `v` as three-component vectors in 3D, `None` in 2D: lets generic code take a 3D-only
@@ -65,6 +77,12 @@ impl Dim for D2 {
     const N: usize = 2;
     type Vector = [f64; 2];
     type Index = [usize; 2];
+    type Stress = PlanarStress;
+    type DefGrad = PlanarDefGrad;
+    #[inline(always)]
+    fn tensors_mut<'a>(s: &'a mut PlanarStress, f: &'a mut PlanarDefGrad) -> TensorsMut<'a> {
+        TensorsMut::Planar(s, f)
+    }
     fn from3(v: [f64; 3]) -> [f64; 2] {
         [v[0], v[1]]
     }
@@ -77,6 +95,12 @@ impl Dim for D3 {
     const N: usize = 3;
     type Vector = [f64; 3];
     type Index = [usize; 3];
+    type Stress = [f64; 6];
+    type DefGrad = [f64; 9];
+    #[inline(always)]
+    fn tensors_mut<'a>(s: &'a mut [f64; 6], f: &'a mut [f64; 9]) -> TensorsMut<'a> {
+        TensorsMut::Full(s, f)
+    }
     fn from3(v: [f64; 3]) -> [f64; 3] {
         v
     }

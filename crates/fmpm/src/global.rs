@@ -7,6 +7,7 @@ use crate::dim::Dim;
 use crate::model::{GlobalQuantity, QuantityFilter};
 use crate::simulation::{ResolvedQuantity, Simulation};
 use crate::strain::biot_strain;
+use crate::tensor_storage::{StoredDefGrad, StoredStress};
 
 impl<D: Dim> Simulation<D> {
     /// The value of one global column now.
@@ -47,13 +48,13 @@ impl<D: Dim> Simulation<D> {
                 // Σ m σ̃ / Σ V: the volume-weighted mean Cauchy stress.
                 let v = sum(&volume);
                 if v > 0.0 {
-                    sum(&|p| pts.mass[p] * pts.stress[p][k]) / v
+                    sum(&|p| pts.mass[p] * pts.stress[p].to_voigt()[k]) / v
                 } else {
                     0.0
                 }
             }
             GlobalQuantity::Strain(k) => mean(&|p| {
-                let e = biot_strain(&pts.def_grad[p], D::N == 2);
+                let e = biot_strain(&pts.def_grad[p].to_matrix(), D::N == 2);
                 if k >= 3 {
                     2.0 * e[k]
                 } else {
@@ -76,7 +77,7 @@ impl<D: Dim> Simulation<D> {
     pub fn cauchy_stress(&self, p: usize) -> [f64; 6] {
         let rho = self.material_of(p).density();
         let j = self.particles.jacobian[p];
-        let mut s = self.particles.stress[p];
+        let mut s = self.particles.stress[p].to_voigt();
         for v in s.iter_mut() {
             *v *= rho / j;
         }

@@ -35,7 +35,8 @@
 //! ## Dimensions
 //!
 //! One generic code path: types take `D: `[`Dim`] ([`D2`] for plane strain and plane stress,
-//! [`D3`] for 3D). Particle tensors are 3×3 in every analysis.
+//! [`D3`] for 3D). Particle tensors are 3×3 in every analysis; a 2D particle stores only the
+//! entries a 2D analysis can make non-zero ([`tensor_storage`]).
 
 #![warn(missing_docs)]
 // Validation writes `!(x > 0.0)` on purpose: it rejects NaN as well as non-positive values.
@@ -61,6 +62,7 @@ pub mod simulation;
 pub mod step;
 pub mod strain;
 pub mod tasks;
+pub mod tensor_storage;
 pub mod timing;
 pub mod update;
 

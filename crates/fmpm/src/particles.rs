@@ -1,10 +1,12 @@
 //! Material points stored as a structure of arrays.
 //!
-//! Tensors are 3×3 in every analysis (plane strain carries σ_zz, plane stress ε_zz); stresses
+//! Tensors are 3×3 in every analysis (plane strain carries σ_zz, plane stress ε_zz; a 2D
+//! particle stores only the entries that can be non-zero, [`crate::tensor_storage`]); stresses
 //! are stored "specific", divided by the reference density ρ0, as NairnMPM stores them, so that
 //! the internal force is −m_p σ̃_p·∇S_ip. Voigt order is xx, yy, zz, yz, xz, xy.
 
 use crate::dim::Dim;
+use crate::tensor_storage::{StoredDefGrad, StoredStress};
 
 /// Voigt indices.
 pub mod voigt {
@@ -44,11 +46,11 @@ pub struct ParticleSet<D: Dim> {
     /// Cell number holding the particle (0-based, padded numbering).
     pub cell: Vec<u32>,
     /// Total specific stress σ̃ = σ/ρ0 (Type 8: specific Kirchhoff stress, −P included).
-    pub stress: Vec<[f64; 6]>,
+    pub stress: Vec<D::Stress>,
     /// Type 8 specific pressure P (0 for other materials).
     pub pressure: Vec<f64>,
     /// Deformation gradient F, row-major 3×3.
-    pub def_grad: Vec<[f64; 9]>,
+    pub def_grad: Vec<D::DefGrad>,
     /// Left Cauchy–Green tensor B (Type 8), Voigt order.
     pub left_cauchy_green: Vec<[f64; 6]>,
     /// Tracked volume ratio J (Type 8; 1 for small-strain materials).
@@ -139,9 +141,9 @@ impl<D: Dim> ParticleSet<D> {
         self.material.push(p.material);
         self.angle0.push(p.angle);
         self.cell.push(p.cell);
-        self.stress.push([0.0; 6]);
+        self.stress.push(D::Stress::ZERO);
         self.pressure.push(0.0);
-        self.def_grad.push(IDENTITY9);
+        self.def_grad.push(D::DefGrad::IDENTITY);
         self.left_cauchy_green.push(IDENTITY6);
         self.jacobian.push(1.0);
         self.work_energy.push(0.0);
@@ -179,7 +181,7 @@ impl<D: Dim> ParticleSet<D> {
 
     /// Current rotation angle about z (degrees): the initial angle plus the rotation in F.
     pub fn angle_z(&self, p: usize) -> f64 {
-        let f = &self.def_grad[p];
+        let f = self.def_grad[p].to_matrix();
         self.angle0[p] + (f[3] - f[1]).atan2(f[0] + f[4]).to_degrees()
     }
 }

@@ -107,7 +107,7 @@ fn impact<D: Dim>(shape: ShapeFunction, rcrit: Option<f64>) -> Vec<f64> {
     (0..pts.len())
         .flat_map(|p| {
             let mut v: Vec<f64> = pts.position[p].as_ref().to_vec();
-            v.extend_from_slice(&pts.stress[p]);
+            v.extend_from_slice(pts.stress[p].as_ref());
             v
         })
         .collect()
@@ -150,7 +150,7 @@ fn truncation_acts_only_on_half_diagonals_longer_than_rcrit() {
 fn a_particle_domain_outside_the_grid_stops_the_run() {
     let mut sim = Simulation::<D2>::new(&two_blocks::<D2>(ShapeFunction::LCpdi)).unwrap();
     // A 100-fold stretch along x puts particle 7's corners 25 mm either side: outside the grid.
-    sim.particles.def_grad[6][0] = 100.0;
+    sim.particles.def_grad[6].0[0] = 100.0;
     match fmpm::step::step(&mut sim) {
         Err(RunError::DomainLeftGrid {
             particle,

@@ -263,7 +263,7 @@ fn restarted_step_equals_a_run_with_the_smaller_dt_from_that_step_on<D: Dim>(su:
         free.particles
             .stress
             .iter()
-            .any(|s| s.iter().any(|v| v.abs() > 1e-3)),
+            .any(|s| s.as_ref().iter().any(|v| v.abs() > 1e-3)),
         "the block must carry stress"
     );
     let k = (1..STEPS)

@@ -64,6 +64,7 @@ use common::*;
 use fmpm::model::{
     Analysis, BcDirection, Geometry, MaterialSpec, Model, MooneyRivlin, ShapeFunction, UJOption,
 };
+use fmpm::tensor_storage::StoredStress;
 use fmpm::{Dim, Simulation};
 
 const E: f64 = 1.0e6;
@@ -270,7 +271,7 @@ fn prescribed_rotation_rotates_a_prestress_objectively<D: Dim>() {
     };
     let norm0 = sigma0.iter().map(|s| s * s).sum::<f64>().sqrt();
     for s in sim.particles.stress.iter_mut() {
-        *s = sigma0.map(|x| x / RHO);
+        *s = D::Stress::from_voigt(&sigma0.map(|x| x / RHO));
     }
     let (theta, wdt) = rotate_to(&mut sim, 0.6);
     let w = omega::<D>();

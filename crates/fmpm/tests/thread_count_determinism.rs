@@ -96,8 +96,8 @@ fn state_bits<D: Dim>(model: &Model, threads: usize, steps: usize) -> Vec<u64> {
         for k in 0..p.len() {
             bits.extend(p.position[k].as_ref().iter().map(|x| x.to_bits()));
             bits.extend(p.velocity[k].as_ref().iter().map(|x| x.to_bits()));
-            bits.extend(p.stress[k].iter().map(|x| x.to_bits()));
-            bits.extend(p.def_grad[k].iter().map(|x| x.to_bits()));
+            bits.extend(p.stress[k].as_ref().iter().map(|x| x.to_bits()));
+            bits.extend(p.def_grad[k].as_ref().iter().map(|x| x.to_bits()));
             bits.push(p.work_energy[k].to_bits());
         }
         bits

@@ -8,7 +8,8 @@
 //! σ̃_yy += dσ̃_yy + dω σ̃_xy, σ̃_xy += dτ̃ + ½dω(σ̃_xx − σ̃_yy),
 //!
 //! where C̃ = C/ρ0 is the plane-strain, plane-stress or 3D isotropic stiffness. The work per unit
-//! mass is w += ½ Σ (σ̃_old + σ̃_new)_k dε_k. F is advanced by F ← (I + Δu)F for output only.
+//! mass is w += ½ Σ (σ̃_old + σ̃_new)_k dε_k. F is advanced by F ← (I + Δu)F for output only, on the stored
+//! planar form in 2D ([`crate::tensor_storage`]).
 //! Axisymmetric analyses use the 3D stiffness with the hoop rate Δu_θθ = Δt Σ_i v_r,i (N/r)_ip:
 //! dσ_rr = C11Δu_rr + C12(Δu_zz + Δu_θθ), …, σ_θθ += C12(Δu_rr + Δu_zz) + C11Δu_θθ, with no
 //! rotation term on θθ (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §3.4).
@@ -17,6 +18,14 @@ use super::{flatten, mat_mul, PointState};
 use crate::error::ModelError;
 use crate::model::{Analysis, LinearElastic};
 use crate::particles::voigt::*;
+use crate::tensor_storage::{PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress, TensorsMut};
+
+/// Entries of the planar F.
+const FXX: usize = PlanarDefGrad::XX;
+const FXY: usize = PlanarDefGrad::XY;
+const FYX: usize = PlanarDefGrad::YX;
+const FYY: usize = PlanarDefGrad::YY;
+const FZZ: usize = PlanarDefGrad::ZZ;
 
 /// Runtime Type 1 material (specific stiffnesses).
 #[derive(Debug, Clone, PartialEq)]
@@ -87,51 +96,74 @@ impl IsotropicElastic {
         (2.0 * g * (1.0 - self.nu) / (self.rho * (1.0 - 2.0 * self.nu))).sqrt()
     }
 
-    /// One incremental update.
+    /// One incremental update of whole tensors.
     #[inline]
     pub fn update(&self, du: &[[f64; 3]; 3], st: &mut PointState) {
-        self.update_fields(du, &mut st.stress, &mut st.def_grad, &mut st.work);
-    }
-
-    /// One incremental update of the only fields this material uses: stress, F and work.
-    #[inline(always)]
-    pub fn update_fields(
-        &self,
-        du: &[[f64; 3]; 3],
-        stress: &mut [f64; 6],
-        f: &mut [f64; 9],
-        work: &mut f64,
-    ) {
-        let old = *stress;
         if self.analysis.is_3d() {
-            let mut df = flatten(du);
-            df[0] += 1.0;
-            df[4] += 1.0;
-            df[8] += 1.0;
-            *f = mat_mul(&df, f);
-            self.update_3d(du, stress, work, &old);
+            self.update_solid(du, &mut st.stress, &mut st.def_grad, &mut st.work);
         } else {
-            // F ← (I + Δu)F on the in-plane block; in 2D Δu has no out-of-plane shear terms,
-            // and its only out-of-plane normal term is the axisymmetric hoop rate Δu_θθ.
-            let (a, b, c, d) = (1.0 + du[0][0], du[0][1], du[1][0], 1.0 + du[1][1]);
-            let (f0, f1, f3, f4) = (f[0], f[1], f[3], f[4]);
-            f[0] = a * f0 + b * f3;
-            f[1] = a * f1 + b * f4;
-            f[3] = c * f0 + d * f3;
-            f[4] = c * f1 + d * f4;
-            f[8] *= 1.0 + du[2][2];
-            self.update_2d(du, stress, &mut f[8], work, &old);
+            let mut s = PlanarStress::from_voigt(&st.stress);
+            let mut f = PlanarDefGrad::from_matrix(&st.def_grad);
+            self.update_planar(du, &mut s, &mut f, &mut st.work);
+            st.stress = s.to_voigt();
+            st.def_grad = f.to_matrix();
         }
     }
 
-    fn update_2d(
+    /// One incremental update of a particle's stored stress and F, and its work: the only
+    /// fields this material uses.
+    #[inline(always)]
+    pub fn update_stored(&self, du: &[[f64; 3]; 3], tensors: TensorsMut<'_>, work: &mut f64) {
+        match tensors {
+            TensorsMut::Planar(s, f) => self.update_planar(du, s, f, work),
+            TensorsMut::Full(s, f) => self.update_solid(du, s, f, work),
+        }
+    }
+
+    /// The update in a 3D analysis.
+    #[inline(always)]
+    fn update_solid(&self, du: &[[f64; 3]; 3], s: &mut [f64; 6], f: &mut [f64; 9], work: &mut f64) {
+        debug_assert!(self.analysis.is_3d());
+        let old = *s;
+        let mut df = flatten(du);
+        df[0] += 1.0;
+        df[4] += 1.0;
+        df[8] += 1.0;
+        *f = mat_mul(&df, f);
+        self.update_3d(du, s, work, &old);
+    }
+
+    /// The update in a 2D analysis: F ← (I + Δu)F on the in-plane block (in 2D Δu has no
+    /// out-of-plane shear terms, and its only out-of-plane normal term is the axisymmetric
+    /// hoop rate Δu_θθ), then the stress.
+    #[inline(always)]
+    fn update_planar(
         &self,
         du: &[[f64; 3]; 3],
-        s: &mut [f64; 6],
-        fzz: &mut f64,
+        s: &mut PlanarStress,
+        f: &mut PlanarDefGrad,
         work: &mut f64,
-        old: &[f64; 6],
     ) {
+        debug_assert!(!self.analysis.is_3d());
+        let (a, b, c, d) = (1.0 + du[0][0], du[0][1], du[1][0], 1.0 + du[1][1]);
+        let [f0, f1, f3, f4, _] = f.0;
+        f.0[FXX] = a * f0 + b * f3;
+        f.0[FXY] = a * f1 + b * f4;
+        f.0[FYX] = c * f0 + d * f3;
+        f.0[FYY] = c * f1 + d * f4;
+        f.0[FZZ] *= 1.0 + du[2][2];
+        self.update_2d(du, &mut s.0, &mut f.0[FZZ], work);
+    }
+
+    #[inline(always)]
+    fn update_2d(&self, du: &[[f64; 3]; 3], s: &mut [f64; 4], fzz: &mut f64, work: &mut f64) {
+        let (sxx, syy, szz, sxy) = (
+            PlanarStress::XX,
+            PlanarStress::YY,
+            PlanarStress::ZZ,
+            PlanarStress::XY,
+        );
+        let old = *s;
         let (dexx, deyy, dett) = (du[0][0], du[1][1], du[2][2]);
         let dgxy = du[0][1] + du[1][0];
         let dw = du[1][0] - du[0][1];
@@ -139,22 +171,24 @@ impl IsotropicElastic {
         let dsxx = self.c11 * dexx + self.c12 * deyy + self.c12 * dett;
         let dsyy = self.c12 * dexx + self.c11 * deyy + self.c12 * dett;
         let dtau = self.c66 * dgxy;
-        s[XX] = old[XX] + dsxx - dw * old[XY];
-        s[YY] = old[YY] + dsyy + dw * old[XY];
-        s[XY] = old[XY] + dtau + 0.5 * dw * (old[XX] - old[YY]);
+        s[sxx] = old[sxx] + dsxx - dw * old[sxy];
+        s[syy] = old[syy] + dsyy + dw * old[sxy];
+        s[sxy] = old[sxy] + dtau + 0.5 * dw * (old[sxx] - old[syy]);
         match self.analysis {
-            Analysis::PlaneStrain => s[ZZ] = old[ZZ] + self.lambda * (dexx + deyy),
+            Analysis::PlaneStrain => s[szz] = old[szz] + self.lambda * (dexx + deyy),
             Analysis::Axisymmetric => {
-                s[ZZ] = old[ZZ] + self.c12 * (dexx + deyy) + self.c11 * dett;
-                *work += 0.5 * (old[ZZ] + s[ZZ]) * dett;
+                s[szz] = old[szz] + self.c12 * (dexx + deyy) + self.c11 * dett;
+                *work += 0.5 * (old[szz] + s[szz]) * dett;
             }
             _ => {
                 let dezz = -self.nu / (1.0 - self.nu) * (dexx + deyy);
                 *fzz *= 1.0 + dezz;
             }
         }
-        *work +=
-            0.5 * ((old[XX] + s[XX]) * dexx + (old[YY] + s[YY]) * deyy + (old[XY] + s[XY]) * dgxy);
+        *work += 0.5
+            * ((old[sxx] + s[sxx]) * dexx
+                + (old[syy] + s[syy]) * deyy
+                + (old[sxy] + s[sxy]) * dgxy);
     }
 
     fn update_3d(&self, du: &[[f64; 3]; 3], s: &mut [f64; 6], work: &mut f64, o: &[f64; 6]) {

@@ -194,7 +194,7 @@ mod tests {
                     position: &x,
                     cell: 0,
                     half_size: &half,
-                    def_grad: &f,
+                    def_grad: f,
                 };
                 let (mut nodes, mut s, mut g, mut hoop) =
                     ([0u32; 9], [0.0; 9], [[0.0; 2]; 9], [0.0; 9]);

@@ -29,6 +29,7 @@ use crate::lanes::{F64x8, Lanes};
 use crate::model::ShapeFunction;
 use crate::particles::ParticleSet;
 use crate::prefetch::prefetch;
+use crate::tensor_storage::StoredDefGrad;
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -498,7 +499,7 @@ fn domain_of<D: Dim>(particles: &ParticleSet<D>, p: usize) -> ParticleDomain<'_,
         position: &particles.position[p],
         cell: particles.cell[p] as usize,
         half_size: &particles.half_size[p],
-        def_grad: &particles.def_grad[p],
+        def_grad: particles.def_grad[p].to_matrix(),
     }
 }
 

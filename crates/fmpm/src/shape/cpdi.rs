@@ -237,7 +237,7 @@ pub(crate) fn particle_shape<D: Dim>(
     g_out: &mut [D::Vector],
     mut hoop_out: Option<&mut [f64]>,
 ) -> Result<usize, DomainNodeOutside> {
-    let mut r = semi_side_vectors::<D>(particle.half_size, particle.def_grad);
+    let mut r = semi_side_vectors::<D>(particle.half_size, &particle.def_grad);
     let axisymmetric = hoop_out.is_some();
     if axisymmetric {
         shrink_to_axis(&mut r, particle.position[0]);

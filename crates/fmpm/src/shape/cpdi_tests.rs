@@ -45,7 +45,7 @@ fn shape_of<D: Dim>(
         position: &x,
         cell,
         half_size: &half,
-        def_grad: f,
+        def_grad: *f,
     };
     let k = particle_shape::<D>(options, g, &domain, &mut nodes, &mut s, &mut gr)?;
     nodes.truncate(k);
@@ -650,7 +650,7 @@ fn buffers_report_the_lowest_particle_whose_domain_left_the_grid() {
         });
         if k == 417 || k == 555 {
             let last = pts.len() - 1;
-            pts.def_grad[last][0] = 40.0;
+            pts.def_grad[last].0[0] = 40.0;
         }
     }
     let mut buffers = ShapeBuffers::<D2>::new(ShapeFunction::LCpdi, &g, pts.len(), false);

@@ -343,7 +343,7 @@ pub struct ParticleDomain<'a, D: Dim> {
     /// Half-size of the undeformed domain per axis.
     pub half_size: &'a D::Vector,
     /// Deformation gradient, row-major 3×3 (deformed-domain families).
-    pub def_grad: &'a [f64; 9],
+    pub def_grad: [f64; 9],
 }
 
 /// Computes one particle's nodes, S and G into slices of [`ShapeFunction::stride`] entries;

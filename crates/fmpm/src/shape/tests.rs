@@ -52,7 +52,7 @@ fn check_family<D: Dim>(shape: ShapeFunction) {
                 position: &x,
                 cell,
                 half_size: &half,
-                def_grad: &f,
+                def_grad: f,
             };
             let count = particle_shape::<D>(shape.into(), &g, &domain, &mut nodes, &mut s, &mut gr)
                 .unwrap();
@@ -234,7 +234,7 @@ fn tartan_shape<D: Dim>(
         position: x,
         cell: g.cell_number(&g.cell_of(x).unwrap()),
         half_size: half,
-        def_grad: &f,
+        def_grad: f,
     };
     let count = particle_shape::<D>(
         ShapeFunction::UGimp.into(),

@@ -11,6 +11,7 @@ use crate::particles::ParticleSet;
 use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::{with_window_width, ShapeBuffers};
+use crate::tensor_storage::StoredStress;
 
 /// Scatters internal and particle external forces to the grid.
 #[doc(alias = "GridForcesTask")]
@@ -23,7 +24,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
     let force = Disjoint::new(&mut nodes.force);
     // −m_p σ̃_p as a full 3×3 matrix (rows and columns beyond D unused) and F_p.
     let loads = |p: usize| {
-        let (m, s) = (particles.mass[p], &particles.stress[p]);
+        let (m, s) = (particles.mass[p], particles.stress[p].to_voigt());
         let sigma = [
             [s[XX], s[XY], s[XZ]],
             [s[XY], s[YY], s[YZ]],
@@ -109,7 +110,12 @@ mod tests {
         let (grid, mut pts) = scattered_particles::<D>(60);
         for last in 0..pts.len() {
             let k = last as f64;
-            pts.stress[last] = [1.0, -2.0, 0.5, 0.3 * k, -0.7, 1.1].map(|s| s * 1e3);
+            let mut stress = [1.0, -2.0, 0.5, 0.3 * k, -0.7, 1.1].map(|s| s * 1e3);
+            if D::N == 2 {
+                // No out-of-plane shears in 2D.
+                (stress[YZ], stress[XZ]) = (0.0, 0.0);
+            }
+            pts.stress[last] = D::Stress::from_voigt(&stress);
             pts.external_force[last] = D::from3([0.3, -0.2, 0.1]);
         }
         let mut plan = ScatterPlan::default();

@@ -9,6 +9,7 @@ use crate::materials::{Material, PointState};
 use crate::particles::ParticleSet;
 use crate::shape::{with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
+use crate::tensor_storage::{StoredDefGrad, StoredStress};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -121,10 +122,10 @@ fn velocity_gradient_listed<D: Dim>(
 }
 
 /// The fields one strain update may write, of one particle.
-struct PointFields<'a> {
-    stress: &'a mut [f64; 6],
+struct PointFields<'a, D: Dim> {
+    stress: &'a mut D::Stress,
     pressure: &'a mut f64,
-    def_grad: &'a mut [f64; 9],
+    def_grad: &'a mut D::DefGrad,
     b: &'a mut [f64; 6],
     j: &'a mut f64,
     work: &'a mut f64,
@@ -157,7 +158,7 @@ impl<D: Dim> StrainPass<'_, D> {
         &self,
         mut du: [[f64; 3]; 3],
         material: u32,
-        fields: &mut PointFields<'_>,
+        fields: &mut PointFields<'_, D>,
     ) -> bool {
         for row in du.iter_mut() {
             for x in row.iter_mut() {
@@ -169,26 +170,26 @@ impl<D: Dim> StrainPass<'_, D> {
         // stays the finite one it started with and is not read: one stream fewer).
         match &self.materials[material as usize] {
             Material::IsotropicElastic(m) => {
-                m.update_fields(&du, x.stress, x.def_grad, x.work);
-                x.stress.iter().all(|s| s.is_finite())
+                m.update_stored(&du, D::tensors_mut(x.stress, x.def_grad), x.work);
+                x.stress.as_ref().iter().all(|s| s.is_finite())
             }
             other => {
                 let mut st = PointState {
-                    stress: *x.stress,
+                    stress: x.stress.to_voigt(),
                     pressure: *x.pressure,
-                    def_grad: *x.def_grad,
+                    def_grad: x.def_grad.to_matrix(),
                     b: *x.b,
                     j: *x.j,
                     work: *x.work,
                 };
                 other.update(&du, &mut st, self.def_grad_terms);
-                *x.stress = st.stress;
+                *x.stress = D::Stress::from_voigt(&st.stress);
                 *x.pressure = st.pressure;
-                *x.def_grad = st.def_grad;
+                *x.def_grad = D::DefGrad::from_matrix(&st.def_grad);
                 *x.b = st.b;
                 *x.j = st.j;
                 *x.work = st.work;
-                x.stress.iter().all(|s| s.is_finite()) && x.j.is_finite()
+                x.stress.as_ref().iter().all(|s| s.is_finite()) && x.j.is_finite()
             }
         }
     }

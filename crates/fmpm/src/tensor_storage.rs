@@ -24,6 +24,8 @@ pub trait StoredStress: Copy + Debug + PartialEq + Send + Sync + AsRef<[f64]> + 
     fn to_voigt(&self) -> [f64; 6];
     /// The stored form of a whole tensor.
     fn from_voigt(voigt: &[f64; 6]) -> Self;
+    /// True when every stored entry is finite.
+    fn is_finite(&self) -> bool;
 }
 
 /// A particle's deformation gradient as stored: a row-major 3×3 matrix with the entries the
@@ -46,6 +48,10 @@ impl StoredStress for [f64; 6] {
     #[inline(always)]
     fn from_voigt(voigt: &[f64; 6]) -> Self {
         *voigt
+    }
+    #[inline(always)]
+    fn is_finite(&self) -> bool {
+        self.iter().all(|s| s.is_finite())
     }
 }
 
@@ -96,6 +102,10 @@ impl StoredStress for PlanarStress {
             "a 2D stress with out-of-plane shears {voigt:?}"
         );
         PlanarStress([voigt[0], voigt[1], voigt[2], voigt[5]])
+    }
+    #[inline(always)]
+    fn is_finite(&self) -> bool {
+        self.0.iter().all(|s| s.is_finite())
     }
 }
 

@@ -14,7 +14,7 @@
 //! dσ_rr = C11Δu_rr + C12(Δu_zz + Δu_θθ), …, σ_θθ += C12(Δu_rr + Δu_zz) + C11Δu_θθ, with no
 //! rotation term on θθ (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §3.4).
 
-use super::{flatten, mat_mul, PointState};
+use super::{advance_def_grad, flatten, PointState};
 use crate::error::ModelError;
 use crate::model::{Analysis, LinearElastic};
 use crate::particles::voigt::*;
@@ -129,7 +129,7 @@ impl IsotropicElastic {
         df[0] += 1.0;
         df[4] += 1.0;
         df[8] += 1.0;
-        *f = mat_mul(&df, f);
+        *f = advance_def_grad(&df, f);
         self.update_3d(du, s, work, &old);
     }
 

@@ -13,6 +13,7 @@ pub use isotropic::IsotropicElastic;
 pub use mooney::MooneyRivlinMaterial;
 
 use crate::error::ModelError;
+use crate::lanes::F64x4;
 use crate::model::{Analysis, MaterialSpec};
 
 /// The state a constitutive update reads and writes, copied out of the particle arrays.
@@ -106,10 +107,53 @@ pub(crate) fn mat_mul(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
     c
 }
 
+/// a·b for a 3×3 a and the deformation gradient b, row by row in four lanes: the products and
+/// sums of [`mat_mul`], in its order, so the result is the same bit for bit.
+///
+/// Written out because the compiler's lowering of [`mat_mul`] in the 3D strain pass, once the
+/// pass no longer carried the 2D branch, read F with a 512-bit permute (64 bytes from a
+/// 72-byte record): with that one instruction the 3D strain passes measured 10% slower, with
+/// these 256-bit rows as fast as before (`docs/performance.md`, tenth sitting).
+#[inline(always)]
+pub(crate) fn advance_def_grad(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
+    let row = |r: usize| F64x4::from_array([b[3 * r], b[3 * r + 1], b[3 * r + 2], 0.0]);
+    let rows = [row(0), row(1), row(2)];
+    let mut c = [0.0; 9];
+    for (i, out) in c.chunks_exact_mut(3).enumerate() {
+        let [a0, a1, a2] = [0, 1, 2].map(|k| F64x4::splat(a[3 * i + k]));
+        let sum = (a0 * rows[0] + a1 * rows[1]) + a2 * rows[2];
+        out.copy_from_slice(&sum.xyz());
+    }
+    c
+}
+
 /// Row-major form of a 3×3 array.
 #[inline(always)]
 pub(crate) fn flatten(m: &[[f64; 3]; 3]) -> [f64; 9] {
     [
         m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_four_lane_def_grad_product_is_mat_mul_bit_for_bit() {
+        // Entries of mixed sign and magnitude, so that any change in the order of the sums
+        // shows in the last bits.
+        let value = |k: usize, scale: f64| ((k as f64 * 0.7137).sin() + 0.1) * scale;
+        for trial in 0..50 {
+            let scale = 10f64.powi(trial % 7 - 3);
+            let a: [f64; 9] = std::array::from_fn(|k| value(k + 9 * trial as usize, 1.0));
+            let b: [f64; 9] = std::array::from_fn(|k| value(k + 500 + trial as usize, scale));
+            let (exact, lanes) = (mat_mul(&a, &b), advance_def_grad(&a, &b));
+            assert_eq!(
+                exact.map(f64::to_bits),
+                lanes.map(f64::to_bits),
+                "trial {trial}"
+            );
+        }
+    }
 }

@@ -11,7 +11,7 @@
 //! solves τ_zz = 0 by Newton's method. Spec `nairnmpm-behaviour.md` §6.2; Nairn's
 //! "Hyperelastic materials" in the NairnMPM material pages.
 
-use super::{flatten, mat_mul, PointState};
+use super::{advance_def_grad, flatten, mat_mul, PointState};
 use crate::error::ModelError;
 use crate::model::{Analysis, MooneyRivlin, UJOption};
 use crate::particles::voigt::*;
@@ -108,7 +108,7 @@ impl MooneyRivlinMaterial {
         for item in s_old.iter_mut().take(3) {
             *item += p_old;
         }
-        st.def_grad = mat_mul(&df, &st.def_grad);
+        st.def_grad = advance_def_grad(&df, &st.def_grad);
         let mut b = push_forward(&df, &st.b);
         let mut det_df = det3(&df);
         if self.analysis == Analysis::PlaneStress {

@@ -171,7 +171,7 @@ impl<D: Dim> StrainPass<'_, D> {
         match &self.materials[material as usize] {
             Material::IsotropicElastic(m) => {
                 m.update_stored(&du, D::tensors_mut(x.stress, x.def_grad), x.work);
-                x.stress.as_ref().iter().all(|s| s.is_finite())
+                x.stress.is_finite()
             }
             other => {
                 let mut st = PointState {
@@ -189,7 +189,7 @@ impl<D: Dim> StrainPass<'_, D> {
                 *x.b = st.b;
                 *x.j = st.j;
                 *x.work = st.work;
-                x.stress.as_ref().iter().all(|s| s.is_finite()) && x.j.is_finite()
+                x.stress.is_finite() && x.j.is_finite()
             }
         }
     }

@@ -30,22 +30,29 @@ pub fn update_particles<D: Dim>(
     update: ParticleUpdate,
     clock: &Clock,
 ) -> Result<(), RunError> {
-    updated_lumped_velocity(nodes, scratch);
     let order = update.order();
     if order > 1 {
         // FMPM seeds the increments with v⁺ = p⁺/m; XPIC with the initial lumped velocity
-        // v⁺ − aΔt. Both start the running total from v⁺.
+        // v⁺ − aΔt. Both start the running total from v⁺. One pass forms v⁺, a and the seed.
         let dt = clock.dt;
         let xpic = matches!(update, ParticleUpdate::Xpic { .. });
-        let (velocity, acceleration) = (&scratch.velocity, &scratch.acceleration);
-        nodes.active_runs.update(&mut scratch.increment, |i, inc| {
-            *inc = velocity[i];
-            if xpic {
-                for k in 0..D::N {
-                    inc[k] -= acceleration[i][k] * dt;
+        let NodalScratch {
+            velocity,
+            acceleration,
+            increment,
+            ..
+        } = scratch;
+        nodes
+            .active_runs
+            .update3(velocity, acceleration, increment, |i, v, a, inc| {
+                (*v, *a) = updated_lumped_velocity(nodes, i);
+                *inc = *v;
+                if xpic {
+                    for k in 0..D::N {
+                        inc[k] -= a[k] * dt;
+                    }
                 }
-            }
-        });
+            });
         full_mass_loop(
             order,
             shapes,
@@ -56,6 +63,17 @@ pub fn update_particles<D: Dim>(
             scratch,
             Some(dt),
         );
+    } else {
+        let NodalScratch {
+            velocity,
+            acceleration,
+            ..
+        } = scratch;
+        nodes
+            .active_runs
+            .update2(velocity, acceleration, |i, v, a| {
+                (*v, *a) = updated_lumped_velocity(nodes, i);
+            });
     }
     let alpha_g = damping.grid_alpha(clock.time);
     damping.prepare_particle_alphas(clock.time);
@@ -99,24 +117,17 @@ fn track_velocity_gradient<D: Dim>(
         });
 }
 
-/// v⁺_i = p⁺_i/m_i and a_i = f_i/m_i on the active nodes (zero where m_i = 0; zero already on
-/// the others).
-fn updated_lumped_velocity<D: Dim>(nodes: &NodalFields<D>, scratch: &mut NodalScratch<D>) {
-    nodes.active_runs.update2(
-        &mut scratch.velocity,
-        &mut scratch.acceleration,
-        |i, v, a| {
-            let m = nodes.mass[i];
-            if m != 0.0 {
-                let inv_m = 1.0 / m;
-                for k in 0..D::N {
-                    v[k] = nodes.momentum[i][k] * inv_m;
-                    a[k] = nodes.force[i][k] * inv_m;
-                }
-            } else {
-                *v = D::Vector::default();
-                *a = D::Vector::default();
-            }
-        },
-    );
+/// The lumped v⁺ = p⁺/m and a = f/m at node `i` (zero where m = 0).
+#[inline(always)]
+fn updated_lumped_velocity<D: Dim>(nodes: &NodalFields<D>, i: usize) -> (D::Vector, D::Vector) {
+    let (mut v, mut a) = (D::Vector::default(), D::Vector::default());
+    let m = nodes.mass[i];
+    if m != 0.0 {
+        let inv_m = 1.0 / m;
+        for k in 0..D::N {
+            v[k] = nodes.momentum[i][k] * inv_m;
+            a[k] = nodes.force[i][k] * inv_m;
+        }
+    }
+    (v, a)
 }

@@ -59,12 +59,17 @@ pub(super) fn strain_pass_velocity<D: Dim>(
     bcs: &mut GridBcs,
     update: ParticleUpdate,
 ) {
-    lumped_velocity(nodes, &mut scratch.velocity);
-    if let ParticleUpdate::Fmpm { order } = update {
-        if order > 1 {
-            nodes
-                .active_runs
-                .copy(&mut scratch.increment, &scratch.velocity);
+    match update {
+        ParticleUpdate::Fmpm { order } if order > 1 => {
+            // p/m seeds the loop's increments too: one pass forms both.
+            nodes.active_runs.update2(
+                &mut scratch.velocity,
+                &mut scratch.increment,
+                |i, v, inc| {
+                    *v = nodes.velocity(i);
+                    *inc = *v;
+                },
+            );
             full_mass_loop(
                 order,
                 shapes,
@@ -76,5 +81,6 @@ pub(super) fn strain_pass_velocity<D: Dim>(
                 None,
             );
         }
+        _ => lumped_velocity(nodes, &mut scratch.velocity),
     }
 }

@@ -34,6 +34,15 @@ use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// How many particles ahead the passes in particle order (the strain passes, the particle
+/// update) prefetch the shape functions ([`ShapeBuffers::prefetch_ahead`]). Those passes read
+/// a particle's rows, window start and masks as separate streams beside its σ, F, x and v, and
+/// the hardware prefetchers left the first read of each particle's rows waiting on memory: a
+/// quarter of the 3D particle update's samples sat on it. Measured side by side: 4 ahead was
+/// too close, 8 and 16 alike in 3D (strain passes −14% and −18%, particle update −27%, the step
+/// −11%), 16 best in 2D (the step −4.5%), 32 no better.
+pub const PARTICLE_ORDER_AHEAD: usize = 16;
+
 /// One node of one particle as a stage sees it.
 #[derive(Debug, Clone, Copy)]
 pub struct NodeShape<D: Dim> {
@@ -410,6 +419,13 @@ impl<D: Dim> ShapeBuffers<D> {
                 .separable
                 .as_ref()
                 .map_or(0, |s| bytes(&s.base) + bytes(&s.included) + bytes(&s.rows))
+    }
+
+    /// In a pass over the particles in index order, asks for the shape functions of the
+    /// particle [`PARTICLE_ORDER_AHEAD`] places on ([`Self::prefetch`]).
+    #[inline(always)]
+    pub fn prefetch_ahead(&self, p: usize) {
+        self.prefetch(p + PARTICLE_ORDER_AHEAD);
     }
 
     /// Prefetches what a stage reads first of particle `p`'s shape functions: its rows, window

@@ -65,7 +65,10 @@ macro_rules! with_window_width {
         }
     };
 }
-pub use buffers::{line_nodes, AxisRow, Lines, LinesOf, NodeLine, NodeShape, ShapeBuffers, Window};
+pub use buffers::{
+    line_nodes, AxisRow, Lines, LinesOf, NodeLine, NodeShape, ShapeBuffers, Window,
+    PARTICLE_ORDER_AHEAD,
+};
 pub use cpdi::DomainNodeOutside;
 pub(crate) use with_window_width;
 

@@ -264,6 +264,7 @@ impl<D: Dim> StrainPass<'_, D> {
                     j,
                     work,
                 };
+                self.shapes.prefetch_ahead(p);
                 if !self.update_point(gradient(p), material[p], &mut fields) {
                     first_bad.fetch_min(p, Ordering::Relaxed);
                 }

@@ -108,6 +108,7 @@ fn track_velocity_gradient<D: Dim>(
         .enumerate()
         .with_min_len(256)
         .for_each(|(p, l)| {
+            shapes.prefetch_ahead(p);
             let grad = velocity_gradient(shapes, p, v);
             for a in 0..3 {
                 for b in 0..3 {

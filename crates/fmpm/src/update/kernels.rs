@@ -72,6 +72,7 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
         .enumerate()
         .with_min_len(256)
         .for_each(|(p, (x, v))| {
+            shapes.prefetch_ahead(p);
             let mut sv = D::Vector::default();
             let mut sa = D::Vector::default();
             shapes.visit(p, |n| {

@@ -155,7 +155,10 @@ impl IsotropicElastic {
         self.update_2d(du, &mut s.0, &mut f.0[FZZ], work);
     }
 
-    #[inline(always)]
+    /// The stress and work of [`Self::update_planar`]. Out of line on purpose: inlined into
+    /// the 2D strain passes it made them slower, by 5–10% with uGIMP and 10% with B2GIMP (more
+    /// live values in the gather's loop; measured side by side).
+    #[inline(never)]
     fn update_2d(&self, du: &[[f64; 3]; 3], s: &mut [f64; 4], fzz: &mut f64, work: &mut f64) {
         let (sxx, syy, szz, sxy) = (
             PlanarStress::XX,

@@ -9,7 +9,13 @@
 /// then dropped or wasted, never a fault).
 #[inline(always)]
 pub fn prefetch<T>(slice: &[T], i: usize) {
-    let address = slice.as_ptr().wrapping_add(i).cast::<i8>();
+    prefetch_address(slice.as_ptr().wrapping_add(i));
+}
+
+/// Asks for the cache line that holds `address`, which need not point at anything.
+#[inline(always)]
+pub fn prefetch_address<T>(address: *const T) {
+    let address = address.cast::<i8>();
     #[cfg(target_arch = "x86_64")]
     // SAFETY: PREFETCHT0 (SSE, part of every x86-64 processor) reads no memory that the
     // program can observe and never faults, whatever the address.

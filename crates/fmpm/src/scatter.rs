@@ -285,6 +285,13 @@ impl<'a, T> Disjoint<'a, T> {
         }
     }
 
+    /// Asks for the cache line that holds element `i` (which may lie beyond the slice: the
+    /// hint is then wasted, never a fault).
+    #[inline(always)]
+    pub fn prefetch(&self, i: usize) {
+        crate::prefetch::prefetch_address(self.ptr.wrapping_add(i));
+    }
+
     /// Wraps a slice for the duration of one scatter.
     pub fn new(slice: &'a mut [T]) -> Self {
         Disjoint {

@@ -119,6 +119,9 @@ const RANK_CHUNK: usize = 65536;
 #[repr(C, align(64))]
 struct StencilRow([f64; 8]);
 
+/// How many nodes past a window line the assembly prefetches stencil rows.
+const ROWS_AHEAD_NODES: usize = 2;
+
 /// The consistent mass matrix of one step on separable windows, and the padded increments
 /// its products read.
 #[derive(Debug, Clone)]
@@ -315,6 +318,12 @@ fn add_particle<D: Dim, const W: usize>(
             let first_a = window.base + ya * stride[0] + za * stride[1];
             let rank_c0 = rank[first_a + c0] as usize;
             let node_rows: [usize; W] = std::array::from_fn(|c| (rank_c0 + shift[c]) * per_node);
+            // The particles after this one reach the rows of the nodes beyond this line, which
+            // no particle has touched since they were zeroed (the matrix is larger than L2).
+            let rows_ahead = (rank_c0 + W - 1 + ROWS_AHEAD_NODES) * per_node;
+            for r in 0..per_node {
+                rows.prefetch(rows_ahead + r);
+            }
             let weight_a = m_p * (sy[ya] * sz[za]);
             // The upper half only: offsets (dy, dz) at or after (0, 0) in (z, y) order.
             for zb in za..window.z.end {

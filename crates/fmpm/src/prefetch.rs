@@ -3,7 +3,9 @@
 //!
 //! Used where a stage reads particle data in an order the hardware prefetchers cannot follow:
 //! the scatters visit particles tile by tile ([`crate::scatter::ScatterPlan`]), and a 3D
-//! tile's particles are dozens of short runs of consecutive particles.
+//! tile's particles are dozens of short runs of consecutive particles; the passes in particle
+//! order ask for the shape rows of the particles ahead; and the consistent mass assembly asks
+//! for the stencil rows of the nodes its next particles reach first.
 
 /// Asks for the cache line that holds `slice[i]`; `i` may lie beyond the slice (the hint is
 /// then dropped or wasted, never a fault).

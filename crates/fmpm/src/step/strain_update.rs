@@ -64,7 +64,10 @@ fn velocity_gradient_on_lines<D: Dim>(
         for c in 0..D::N {
             l[c][0] += b[c] * line.syz;
             l[c][1] += a[c] * line.dsy_sz;
-            l[c][2 % D::N] += a[c] * line.sy_dsz;
+            // In 2D s_y ds_z = 0: the product would only lengthen the add chain of L_c0.
+            if D::N == 3 {
+                l[c][2 % D::N] += a[c] * line.sy_dsz;
+            }
         }
     }
     l

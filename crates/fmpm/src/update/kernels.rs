@@ -2,8 +2,9 @@
 
 use crate::dim::Dim;
 use crate::error::RunError;
+use crate::lanes::{F64x4, LineVectors};
 use crate::particles::ParticleSet;
-use crate::shape::ShapeBuffers;
+use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -73,14 +74,7 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
         .with_min_len(256)
         .for_each(|(p, (x, v))| {
             shapes.prefetch_ahead(p);
-            let mut sv = D::Vector::default();
-            let mut sa = D::Vector::default();
-            shapes.visit(p, |n| {
-                for k in 0..D::N {
-                    sv[k] += n.s * vel[n.node][k];
-                    sa[k] += n.s * acc[n.node][k];
-                }
-            });
+            let (sv, sa) = gather(shapes, p, vel, acc);
             let ap = alpha_p[material[p] as usize];
             for k in 0..D::N {
                 K::apply(sv[k], sa[k], &mut x[k], &mut v[k], alpha_g, ap, dt);
@@ -98,5 +92,146 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
             time: clock.time,
             stage: "Update Particles",
         }),
+    }
+}
+
+/// Sv = Σ_i S_ip v_i and Sa = Σ_i S_ip a_i at particle `p`, in the node order of
+/// [`ShapeBuffers::visit`] whatever the layout.
+#[inline(always)]
+fn gather<D: Dim>(
+    shapes: &ShapeBuffers<D>,
+    p: usize,
+    vel: &[D::Vector],
+    acc: &[D::Vector],
+) -> (D::Vector, D::Vector) {
+    match (shapes.lines(), D::as_3d(vel).zip(D::as_3d(acc))) {
+        (Some(lines), Some((vel, acc))) => {
+            let (sv, sa) = gather_3d(&lines, p, vel, acc);
+            (D::from3(sv), D::from3(sa))
+        }
+        (Some(lines), None) => with_window_width!(lines.width(), W => {
+            gather_on_lines::<D, W>(&lines, p, vel, acc)
+        }),
+        (None, _) => gather_by_node(shapes, p, vel, acc),
+    }
+}
+
+/// [`gather`] node by node, on either layout.
+#[inline(always)]
+fn gather_by_node<D: Dim>(
+    shapes: &ShapeBuffers<D>,
+    p: usize,
+    vel: &[D::Vector],
+    acc: &[D::Vector],
+) -> (D::Vector, D::Vector) {
+    let (mut sv, mut sa) = (D::Vector::default(), D::Vector::default());
+    shapes.visit(p, |n| {
+        for k in 0..D::N {
+            sv[k] += n.s * vel[n.node][k];
+            sa[k] += n.s * acc[n.node][k];
+        }
+    });
+    (sv, sa)
+}
+
+/// [`gather`] on separable buffers of window width `W`: the
+/// products and sums of [`ShapeBuffers::visit`] in its node order (S = s_k s_yz), with one
+/// bounds check per line and field instead of one per node.
+#[inline(always)]
+fn gather_on_lines<D: Dim, const W: usize>(
+    lines: &Lines<'_, D>,
+    p: usize,
+    vel: &[D::Vector],
+    acc: &[D::Vector],
+) -> (D::Vector, D::Vector) {
+    let (mut sv, mut sa) = (D::Vector::default(), D::Vector::default());
+    for line in lines.of(p) {
+        let (v_line, a_line) = (
+            line_nodes::<_, W>(vel, line.first),
+            line_nodes::<_, W>(acc, line.first),
+        );
+        for k in 0..W {
+            let s = line.s[k] * line.syz;
+            for c in 0..D::N {
+                sv[c] += s * v_line[k][c];
+                sa[c] += s * a_line[k][c];
+            }
+        }
+    }
+    (sv, sa)
+}
+
+/// [`gather_on_lines`] in 3D, each node's vectors in one four-lane register ([`F64x4`]): the
+/// same products and sums on the three lanes that count. The trip count stays the run-time
+/// width, as in the 3D strain gather.
+#[inline(always)]
+fn gather_3d<D: Dim>(
+    lines: &Lines<'_, D>,
+    p: usize,
+    vel: &[[f64; 3]],
+    acc: &[[f64; 3]],
+) -> ([f64; 3], [f64; 3]) {
+    let width = lines.width();
+    let (mut sv, mut sa) = (F64x4::splat(0.0), F64x4::splat(0.0));
+    for line in lines.of(p) {
+        let v_line = LineVectors::new(vel, line.first, width);
+        let a_line = LineVectors::new(acc, line.first, width);
+        for k in 0..width {
+            let s = F64x4::splat(line.s[k] * line.syz);
+            sv = sv.add_product(s, v_line.node(k));
+            sa = sa.add_product(s, a_line.node(k));
+        }
+    }
+    (sv.xyz(), sa.xyz())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dim::{D2, D3};
+    use crate::shape::{scattered_particles, TENSOR_FAMILIES};
+
+    /// The line gathers give the node-by-node sums bit for bit, in 2D and 3D, for every
+    /// separable family (a different product or summation order fails it).
+    fn line_gathers_match_the_per_node_sums<D: Dim>() {
+        for family in TENSOR_FAMILIES {
+            let (grid, pts) = scattered_particles::<D>(60);
+            let mut shapes = ShapeBuffers::with_layout(family, &grid, pts.len(), false, true);
+            shapes.compute(family.into(), &grid, &pts).unwrap();
+            let field = |scale: f64| -> Vec<D::Vector> {
+                (0..grid.node_count())
+                    .map(|i| {
+                        let mut v = D::Vector::default();
+                        for c in 0..D::N {
+                            v[c] = scale * ((i * (c + 3)) % 11) as f64 / 7.0 - 0.6;
+                        }
+                        v
+                    })
+                    .collect()
+            };
+            let (vel, acc) = (field(1.3), field(-2.1));
+            for p in 0..pts.len() {
+                let bits = |(sv, sa): (D::Vector, D::Vector)| {
+                    let mut b: Vec<u64> = sv.as_ref().iter().map(|x| x.to_bits()).collect();
+                    b.extend(sa.as_ref().iter().map(|x| x.to_bits()));
+                    b
+                };
+                assert_eq!(
+                    bits(gather(&shapes, p, &vel, &acc)),
+                    bits(gather_by_node(&shapes, p, &vel, &acc)),
+                    "{family:?}, particle {p}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn line_gathers_match_the_per_node_sums_in_2d() {
+        line_gathers_match_the_per_node_sums::<D2>();
+    }
+
+    #[test]
+    fn line_gathers_match_the_per_node_sums_in_3d() {
+        line_gathers_match_the_per_node_sums::<D3>();
     }
 }

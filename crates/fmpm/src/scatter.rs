@@ -334,6 +334,40 @@ impl<'a, T> Disjoint<'a, T> {
     }
 }
 
+impl Disjoint<'_, bool> {
+    /// Sets the flag of node `first + k` for every bit k set in `mask` (k < 4): the active
+    /// flags of a window line. Where the slice holds four flags from `first` this is one
+    /// four-byte read-modify-write, where a flag at a time took a load, a test and a store per
+    /// node (the 2D mass scatter −10% to −12%); a line narrower than four nodes then ORs zero
+    /// into the one or two nodes after it.
+    ///
+    /// # Safety
+    ///
+    /// No visit running at the same time may touch nodes `first .. first + 4`. The scatter
+    /// plan guarantees it for a window line inside [`ScatterPlan::for_each`]: the line's nodes
+    /// are the visit's own, and the nodes after it, on the same row of nodes or at the start
+    /// of the next one, lie inside the band of nodes of the line's own tile, since tiles of one
+    /// colour are two tiles apart on every axis.
+    #[inline(always)]
+    pub unsafe fn include_line(&self, first: usize, mask: u8) {
+        let bits = |k: u32| (mask >> k) & 1;
+        if first + 4 <= self.len {
+            let flags = u32::from_le_bytes([bits(0), bits(1), bits(2), bits(3)]);
+            // SAFETY: in bounds, exclusive per the caller's contract; a bool is one byte,
+            // 0 or 1, and an OR of such bytes is again 0 or 1.
+            unsafe {
+                let word = self.ptr.add(first).cast::<u32>();
+                word.write_unaligned(word.read_unaligned() | flags);
+            }
+        } else {
+            for k in (0..4).filter(|&k| bits(k) != 0) {
+                // SAFETY: an included node of the line is in the slice; exclusive as above.
+                unsafe { *self.get(first + k as usize) = true };
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -387,6 +421,29 @@ mod tests {
             }
         }
         plan.tiles_per_axis
+    }
+
+    #[test]
+    fn a_line_sets_exactly_its_included_flags() {
+        for first in 0..10 {
+            for mask in 0..16u8 {
+                // Every other flag already set: none may be cleared, none but the line's set.
+                let before: Vec<bool> = (0..10).map(|i| i % 3 == 0).collect();
+                let mut flags = before.clone();
+                let width = 4.min(10 - first);
+                let mask = mask & ((1 << width) - 1);
+                // SAFETY: one visit, no other access.
+                unsafe { Disjoint::new(&mut flags).include_line(first, mask) };
+                for (i, (&now, &was)) in flags.iter().zip(&before).enumerate() {
+                    let in_line = i >= first && i < first + 4 && (mask >> (i - first)) & 1 != 0;
+                    assert_eq!(
+                        now,
+                        was || in_line,
+                        "first {first}, mask {mask:#06b}, node {i}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

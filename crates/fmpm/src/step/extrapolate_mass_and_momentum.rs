@@ -194,18 +194,14 @@ fn scatter_on_lines<D: Dim, const W: usize>(
         *p_line = p_new;
         if let Some(active) = &active {
             // SAFETY: as above.
-            let (m_line, a_line) = unsafe {
-                (
-                    mass.get_line::<W>(line.first),
-                    active.get_line::<W>(line.first),
-                )
-            };
-            let (mut m_new, mut a_new) = (*m_line, *a_line);
+            let m_line = unsafe { mass.get_line::<W>(line.first) };
+            let mut m_new = *m_line;
             for k in 0..W {
                 m_new[k] += w[k];
-                a_new[k] |= (line.x_mask >> k) & 1 != 0;
             }
-            (*m_line, *a_line) = (m_new, a_new);
+            *m_line = m_new;
+            // SAFETY: a window line inside the plan's visit.
+            unsafe { active.include_line(line.first, line.x_mask) };
         }
     }
 }
@@ -241,13 +237,8 @@ fn scatter_four_lanes<D: Dim, const W: usize>(
                 .to_array();
         }
         if let Some(active) = &active {
-            // SAFETY: as above.
-            let a_line = unsafe { active.get_line::<W>(line.first) };
-            let mut a_new = *a_line;
-            for (k, a) in a_new.iter_mut().enumerate() {
-                *a |= (line.x_mask >> k) & 1 != 0;
-            }
-            *a_line = a_new;
+            // SAFETY: a window line inside the plan's visit.
+            unsafe { active.include_line(line.first, line.x_mask) };
         }
     }
 }

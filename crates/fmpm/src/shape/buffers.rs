@@ -142,6 +142,16 @@ impl<'a, D: Dim> Lines<'a, D> {
         }
     }
 
+    /// Particle `p`'s x weights and derivatives (every line's `s` and `ds`), copied: a stage
+    /// that writes nodal values line by line keeps them in registers across its lines, where
+    /// through the lines' references the compiler reloads them after every nodal store (it
+    /// cannot tell that the store leaves the shape buffers alone).
+    #[inline(always)]
+    pub fn x_row(&self, p: usize) -> ([f64; 4], [f64; 4]) {
+        let row = &self.separable.rows[p * D::N];
+        (row.s, row.ds)
+    }
+
     /// The x lines of particle `p`'s window, in the node order of [`ShapeBuffers::visit`].
     ///
     /// An iterator rather than a callback: the caller's loop body then sits in the caller,

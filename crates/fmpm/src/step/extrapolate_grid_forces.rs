@@ -47,6 +47,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
             with_window_width!(lines.width(), W => plan.for_each_prefetching(ahead, |p| {
                 let force = force.local();
                 let (sigma, fp) = loads(p);
+                let (s, ds) = lines.x_row(p);
                 for line in lines.of(p) {
                     let (mut pk, mut qk) = (D::Vector::default(), D::Vector::default());
                     for a in 0..D::N {
@@ -58,7 +59,6 @@ pub fn extrapolate_grid_forces<D: Dim>(
                     }
                     // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
                     let f_line = unsafe { force.get_line::<W>(line.first) };
-                    let (s, ds) = (*line.s, *line.ds);
                     for k in 0..W {
                         let mut f = f_line[k];
                         for a in 0..D::N {

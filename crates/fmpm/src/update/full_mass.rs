@@ -88,6 +88,7 @@ pub(crate) fn full_mass_loop<D: Dim>(
                         axpy::<D>(&mut w, line.syz, &along);
                     }
                     let m_p = particle_mass[p];
+                    let (s, _) = lines.x_row(p);
                     for line in lines.of(p) {
                         let mut line_w = w;
                         for c in 0..D::N {
@@ -95,7 +96,7 @@ pub(crate) fn full_mass_loop<D: Dim>(
                         }
                         // SAFETY: the plan keeps concurrently visited particles node-disjoint.
                         let q_line = unsafe { q.get_line::<W>(line.first) };
-                        let (s, mut q_new) = (*line.s, *q_line);
+                        let mut q_new = *q_line;
                         for k in 0..W {
                             axpy::<D>(&mut q_new[k], s[k], &line_w);
                         }
@@ -219,11 +220,11 @@ impl<D: Dim> FourLaneLoop<'_, D> {
                 w = w.add_product(F64x4::splat(line.syz), along);
             }
             let m_p = mass[p];
+            let (s, _) = lines.x_row(p);
             for line in lines.of(p) {
                 let line_w = w * F64x4::splat(m_p * line.syz);
                 // SAFETY: the plan keeps concurrently visited particles node-disjoint.
                 let q_line = unsafe { q.get_line::<W>(line.first) };
-                let s = *line.s;
                 for k in 0..W {
                     q_line[k] = F64x4::from_array(q_line[k])
                         .add_product(F64x4::splat(s[k]), line_w)

@@ -345,9 +345,12 @@ impl Disjoint<'_, bool> {
     ///
     /// No visit running at the same time may touch nodes `first .. first + 4`. The scatter
     /// plan guarantees it for a window line inside [`ScatterPlan::for_each`]: the line's nodes
-    /// are the visit's own, and the nodes after it, on the same row of nodes or at the start
-    /// of the next one, lie inside the band of nodes of the line's own tile, since tiles of one
-    /// colour are two tiles apart on every axis.
+    /// are the visit's own. The one or two nodes after a narrower line are, on the same row
+    /// of nodes, at most three past the particle's cell, and the nearest tile of the same
+    /// colour along x starts [`TILE_X`] cells further on (strips have none). Past the row's
+    /// end they can only be for a width-2 window (Classic) of a particle in the last interior
+    /// cell; the node there is the first of the next row, which no window includes (Classic
+    /// windows start at the particle's cell, and no particle sits in a border cell).
     #[inline(always)]
     pub unsafe fn include_line(&self, first: usize, mask: u8) {
         let bits = |k: u32| (mask >> k) & 1;

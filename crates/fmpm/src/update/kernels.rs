@@ -134,9 +134,9 @@ fn gather_by_node<D: Dim>(
     (sv, sa)
 }
 
-/// [`gather`] on separable buffers of window width `W`: the
-/// products and sums of [`ShapeBuffers::visit`] in its node order (S = s_k s_yz), with one
-/// bounds check per line and field instead of one per node.
+/// [`gather`] on separable buffers of window width `W`: the products and sums of
+/// [`ShapeBuffers::visit`] in its node order (S = s_k s_yz), with one bounds check per line
+/// and field instead of one per node and field.
 #[inline(always)]
 fn gather_on_lines<D: Dim, const W: usize>(
     lines: &Lines<'_, D>,

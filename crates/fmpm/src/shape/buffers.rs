@@ -844,13 +844,13 @@ pub(crate) mod tests {
         (grid, pts)
     }
 
-    /// Separable 3D buffers of `family` over [`scattered_particles`], and a nodal vector
-    /// field (components varying from node to node) that ends at the farthest node a window
-    /// line reaches: the lines there exercise the four-lane gathers' field-end path.
-    pub(crate) fn three_d_lines_and_field(
+    /// Separable buffers of `family` over [`scattered_particles`], their particle count, and
+    /// the number of nodes up to the farthest one a window line reaches: a nodal field of that
+    /// length makes the lines there exercise the four-lane gathers' field-end path.
+    pub(crate) fn separable_lines<D: Dim>(
         family: ShapeFunction,
-    ) -> (ShapeBuffers<D3>, usize, Vec<[f64; 3]>) {
-        let (grid, pts) = scattered_particles::<D3>(60);
+    ) -> (ShapeBuffers<D>, usize, usize) {
+        let (grid, pts) = scattered_particles::<D>(60);
         let mut shapes = ShapeBuffers::with_layout(family, &grid, pts.len(), false, true);
         shapes.compute(family.into(), &grid, &pts).unwrap();
         let lines = shapes.lines().expect("separable buffers");
@@ -858,6 +858,15 @@ pub(crate) mod tests {
             .flat_map(|p| lines.of(p).map(|line| line.first + line.width))
             .max()
             .unwrap();
+        (shapes, pts.len(), end)
+    }
+
+    /// [`separable_lines`] in 3D with a nodal vector field (components varying from node to
+    /// node) that ends at the farthest node a window line reaches.
+    pub(crate) fn three_d_lines_and_field(
+        family: ShapeFunction,
+    ) -> (ShapeBuffers<D3>, usize, Vec<[f64; 3]>) {
+        let (shapes, count, end) = separable_lines::<D3>(family);
         let field = (0..end)
             .map(|i| {
                 [
@@ -867,7 +876,7 @@ pub(crate) mod tests {
                 ]
             })
             .collect();
-        (shapes, pts.len(), field)
+        (shapes, count, field)
     }
 
     fn check<D: Dim>(family: ShapeFunction) {

@@ -33,7 +33,7 @@ use crate::lanes::{F64x8, Lanes, Mask8};
 use crate::model::ShapeFunction;
 
 #[cfg(test)]
-pub(crate) use buffers::tests::{scattered_particles, three_d_lines_and_field};
+pub(crate) use buffers::tests::{scattered_particles, separable_lines, three_d_lines_and_field};
 
 /// The tensor-product families (the separable layout's), for tests that run each.
 #[cfg(test)]

@@ -189,17 +189,16 @@ fn gather_3d<D: Dim>(
 mod tests {
     use super::*;
     use crate::dim::{D2, D3};
-    use crate::shape::{scattered_particles, TENSOR_FAMILIES};
+    use crate::shape::{separable_lines, TENSOR_FAMILIES};
 
     /// The line gathers give the node-by-node sums bit for bit, in 2D and 3D, for every
-    /// separable family (a different product or summation order fails it).
+    /// separable family (a different product or summation order fails it); the fields end at
+    /// the farthest node a line reaches, so the 3D field-end path runs too.
     fn line_gathers_match_the_per_node_sums<D: Dim>() {
         for family in TENSOR_FAMILIES {
-            let (grid, pts) = scattered_particles::<D>(60);
-            let mut shapes = ShapeBuffers::with_layout(family, &grid, pts.len(), false, true);
-            shapes.compute(family.into(), &grid, &pts).unwrap();
+            let (shapes, count, end) = separable_lines::<D>(family);
             let field = |scale: f64| -> Vec<D::Vector> {
-                (0..grid.node_count())
+                (0..end)
                     .map(|i| {
                         let mut v = D::Vector::default();
                         for c in 0..D::N {
@@ -210,7 +209,7 @@ mod tests {
                     .collect()
             };
             let (vel, acc) = (field(1.3), field(-2.1));
-            for p in 0..pts.len() {
+            for p in 0..count {
                 let bits = |(sv, sa): (D::Vector, D::Vector)| {
                     let mut b: Vec<u64> = sv.as_ref().iter().map(|x| x.to_bits()).collect();
                     b.extend(sa.as_ref().iter().map(|x| x.to_bits()));

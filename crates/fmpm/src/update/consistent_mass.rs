@@ -119,6 +119,13 @@ const RANK_CHUNK: usize = 65536;
 #[repr(C, align(64))]
 struct StencilRow([f64; 8]);
 
+/// How many nodes ahead each order's product asks for the stencil rows it reads: the node's
+/// own upper rows, and the rows of the neighbours below that hold its lower half. The matrix
+/// is larger than L2, and without the hints the loads waited on both streams: with them,
+/// each product about a quarter faster and the 2D uGIMP FMPM(4) step −10% (8 nodes ahead
+/// and the neighbours' rows alone: −2%; 32 as 16; the increments prefetched too: slower).
+const PRODUCT_AHEAD: usize = 16;
+
 /// How many nodes past a window line the assembly prefetches stencil rows.
 const ROWS_AHEAD_NODES: usize = 2;
 
@@ -428,12 +435,17 @@ impl<D: Dim> OrderPass<'_, D> {
             let first = row_start(r);
             let (neighbours, ranks) = (&self.current[first..first + span], &self.rank[first..]);
             let opposite = rows - 1 - r - center;
+            let ahead = ranks[span - 1] as usize + PRODUCT_AHEAD;
+            prefetch(self.upper, ahead * per_upper + opposite);
             let mut along = D::Vector::default();
             for ox in 0..span {
                 let coefficient = self.upper[ranks[ox] as usize * per_upper + opposite].0;
                 axpy::<D>(&mut along, coefficient[span - 1 - ox], &neighbours[ox]);
             }
             axpy::<D>(&mut q, 1.0, &along);
+        }
+        for r in 0..per_upper {
+            prefetch(self.upper, (rank + PRODUCT_AHEAD) * per_upper + r);
         }
         for r in center..rows {
             let first = row_start(r);

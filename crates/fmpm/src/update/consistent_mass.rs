@@ -56,9 +56,10 @@ fn loops_per_step(update: ParticleUpdate, strain_update: StrainUpdate) -> usize 
 /// step with windows of `width` nodes: (order − 1) per loop ([`loops_per_step`]).
 ///
 /// From the benchmark cases (`docs/performance.md`, side by side): in 2D with uGIMP 4 passes
-/// pay (FMPM(3), USAVG+: 6 passes, −10% a step) and 3 do not (FMPM(2): +7.5%); with B2GIMP's
-/// 4-node windows 9 pay (FMPM(4): −9%) and 6 do not (FMPM(3): +15%). 3D never pays (see the
-/// module notes).
+/// pay (FMPM(3), USAVG+: 6 passes, −10% a step) and 3 do not (FMPM(2): break-even since the
+/// products prefetch their rows, +7.5% before); with B2GIMP's 4-node windows 6 pay (FMPM(3):
+/// −8%; +15% before the prefetch) and 3 do not (FMPM(2): +3%). 3D never pays (see the module
+/// notes).
 pub(crate) fn pays(
     dims: usize,
     width: usize,
@@ -68,7 +69,7 @@ pub(crate) fn pays(
     let passes = loops_per_step(update, strain_update) * update.order().saturating_sub(1);
     match (dims, width) {
         (2, ..=3) => passes >= 4,
-        (2, _) => passes >= 9,
+        (2, _) => passes >= 6,
         _ => false,
     }
 }
@@ -609,8 +610,10 @@ mod tests {
         assert!(pays(2, 3, fmpm(3), Usf));
         assert!(!pays(2, 3, xpic(4), UsavgPlus));
         assert!(pays(2, 3, xpic(5), UsavgPlus));
-        assert!(!pays(2, 4, fmpm(3), UsavgPlus));
-        assert!(pays(2, 4, fmpm(4), UsavgPlus));
+        assert!(!pays(2, 4, fmpm(2), UsavgPlus));
+        assert!(pays(2, 4, fmpm(3), UsavgPlus));
+        assert!(!pays(2, 4, xpic(6), UsavgPlus));
+        assert!(pays(2, 4, xpic(7), UsavgPlus));
         assert!(!pays(3, 3, fmpm(8), UsavgPlus));
         assert!(!pays(2, 3, ParticleUpdate::Flip, UsavgPlus));
     }

@@ -52,6 +52,10 @@ impl Kernel for Xpic {
 
 /// Moves every particle with kernel `K` from nodal velocity `vel` and acceleration `acc`;
 /// `alpha_p[m]` is the particle-damping coefficient of material m's particles.
+///
+/// Sv and Sa come from the gather that fits the shape buffers' layout, chosen once for the
+/// pass: line by line on separable windows (four lanes per node in 3D), node by node
+/// otherwise; every form gives the sums of [`ShapeBuffers::visit`] in its node order.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn move_particles<D: Dim, K: Kernel>(
     particles: &mut ParticleSet<D>,
@@ -62,61 +66,82 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
     alpha_p: &[f64],
     clock: &Clock,
 ) -> Result<(), RunError> {
-    let dt = clock.dt;
-    let material = &particles.material;
-    // The lowest-numbered particle that went non-finite, whatever the thread count.
-    let first_bad = AtomicUsize::new(usize::MAX);
-    particles
-        .position
-        .par_iter_mut()
-        .zip(particles.velocity.par_iter_mut())
-        .enumerate()
-        .with_min_len(256)
-        .for_each(|(p, (x, v))| {
-            shapes.prefetch_ahead(p);
-            let (sv, sa) = gather(shapes, p, vel, acc);
-            let ap = alpha_p[material[p] as usize];
-            for k in 0..D::N {
-                K::apply(sv[k], sa[k], &mut x[k], &mut v[k], alpha_g, ap, dt);
-            }
-            if (0..D::N).any(|k| !x[k].is_finite() || !v[k].is_finite()) {
-                first_bad.fetch_min(p, Ordering::Relaxed);
-            }
-        });
-    match first_bad.into_inner() {
-        usize::MAX => Ok(()),
-        p => Err(RunError::NonFinite {
-            particle: p + 1,
-            quantity: "position or velocity",
-            step: clock.step,
-            time: clock.time,
-            stage: "Update Particles",
-        }),
-    }
-}
-
-/// Sv = Σ_i S_ip v_i and Sa = Σ_i S_ip a_i at particle `p`, in the node order of
-/// [`ShapeBuffers::visit`] whatever the layout.
-#[inline(always)]
-fn gather<D: Dim>(
-    shapes: &ShapeBuffers<D>,
-    p: usize,
-    vel: &[D::Vector],
-    acc: &[D::Vector],
-) -> (D::Vector, D::Vector) {
+    let pass = MovePass {
+        shapes,
+        alpha_g,
+        alpha_p,
+        clock,
+    };
     match (shapes.lines(), D::as_3d(vel).zip(D::as_3d(acc))) {
-        (Some(lines), Some((vel, acc))) => {
-            let (sv, sa) = gather_3d(&lines, p, vel, acc);
+        (Some(lines), Some((vel3, acc3))) => pass.run::<K>(particles, |p| {
+            let (sv, sa) = gather_3d(&lines, p, vel3, acc3);
             (D::from3(sv), D::from3(sa))
-        }
-        (Some(lines), None) => with_window_width!(lines.width(), W => {
-            gather_on_lines::<D, W>(&lines, p, vel, acc)
         }),
-        (None, _) => gather_by_node(shapes, p, vel, acc),
+        (Some(lines), None) => with_window_width!(lines.width(), W => {
+            pass.run::<K>(particles, |p| gather_on_lines::<D, W>(&lines, p, vel, acc))
+        }),
+        (None, _) => pass.run::<K>(particles, |p| gather_by_node(shapes, p, vel, acc)),
     }
 }
 
-/// [`gather`] node by node, on either layout.
+/// What every particle's move reads besides its own state and the gathered Sv and Sa.
+#[derive(Clone, Copy)]
+struct MovePass<'a, D: Dim> {
+    shapes: &'a ShapeBuffers<D>,
+    alpha_g: f64,
+    alpha_p: &'a [f64],
+    clock: &'a Clock,
+}
+
+impl<D: Dim> MovePass<'_, D> {
+    /// The pass with (Sv, Sa) at particle p from `gather(p)`.
+    #[inline(always)]
+    fn run<K: Kernel>(
+        &self,
+        particles: &mut ParticleSet<D>,
+        gather: impl Fn(usize) -> (D::Vector, D::Vector) + Sync,
+    ) -> Result<(), RunError> {
+        let MovePass {
+            shapes,
+            alpha_g,
+            alpha_p,
+            clock,
+        } = *self;
+        let dt = clock.dt;
+        let material = &particles.material;
+        // The lowest-numbered particle that went non-finite, whatever the thread count.
+        let first_bad = AtomicUsize::new(usize::MAX);
+        particles
+            .position
+            .par_iter_mut()
+            .zip(particles.velocity.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(p, (x, v))| {
+                shapes.prefetch_ahead(p);
+                let (sv, sa) = gather(p);
+                let ap = alpha_p[material[p] as usize];
+                for k in 0..D::N {
+                    K::apply(sv[k], sa[k], &mut x[k], &mut v[k], alpha_g, ap, dt);
+                }
+                if (0..D::N).any(|k| !x[k].is_finite() || !v[k].is_finite()) {
+                    first_bad.fetch_min(p, Ordering::Relaxed);
+                }
+            });
+        match first_bad.into_inner() {
+            usize::MAX => Ok(()),
+            p => Err(RunError::NonFinite {
+                particle: p + 1,
+                quantity: "position or velocity",
+                step: clock.step,
+                time: clock.time,
+                stage: "Update Particles",
+            }),
+        }
+    }
+}
+
+/// Sv = Σ_i S_ip v_i and Sa = Σ_i S_ip a_i at particle `p`, node by node, on either layout.
 #[inline(always)]
 fn gather_by_node<D: Dim>(
     shapes: &ShapeBuffers<D>,
@@ -134,7 +159,7 @@ fn gather_by_node<D: Dim>(
     (sv, sa)
 }
 
-/// [`gather`] on separable buffers of window width `W`: the products and sums of
+/// [`gather_by_node`] on separable buffers of window width `W`: the products and sums of
 /// [`ShapeBuffers::visit`] in its node order (S = s_k s_yz), with one bounds check per line
 /// and field instead of one per node and field.
 #[inline(always)]
@@ -215,8 +240,18 @@ mod tests {
                     b.extend(sa.as_ref().iter().map(|x| x.to_bits()));
                     b
                 };
+                let lines = shapes.lines().unwrap();
+                let on_lines = match (D::as_3d(&vel), D::as_3d(&acc)) {
+                    (Some(vel3), Some(acc3)) => {
+                        let (sv, sa) = gather_3d(&lines, p, vel3, acc3);
+                        (D::from3(sv), D::from3(sa))
+                    }
+                    _ => with_window_width!(lines.width(), W => {
+                        gather_on_lines::<D, W>(&lines, p, &vel, &acc)
+                    }),
+                };
                 assert_eq!(
-                    bits(gather(&shapes, p, &vel, &acc)),
+                    bits(on_lines),
                     bits(gather_by_node(&shapes, p, &vel, &acc)),
                     "{family:?}, particle {p}"
                 );

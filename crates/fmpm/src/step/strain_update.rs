@@ -66,7 +66,7 @@ fn velocity_gradient_on_lines<D: Dim>(
             l[c][1] += a[c] * line.dsy_sz;
             // In 2D s_y ds_z = 0: the product would only lengthen the add chain of L_c0.
             if D::N == 3 {
-                l[c][2 % D::N] += a[c] * line.sy_dsz;
+                l[c][2] += a[c] * line.sy_dsz;
             }
         }
     }

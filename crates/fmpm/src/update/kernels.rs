@@ -234,13 +234,13 @@ mod tests {
                     .collect()
             };
             let (vel, acc) = (field(1.3), field(-2.1));
+            let bits = |(sv, sa): (D::Vector, D::Vector)| {
+                let mut b: Vec<u64> = sv.as_ref().iter().map(|x| x.to_bits()).collect();
+                b.extend(sa.as_ref().iter().map(|x| x.to_bits()));
+                b
+            };
+            let lines = shapes.lines().unwrap();
             for p in 0..count {
-                let bits = |(sv, sa): (D::Vector, D::Vector)| {
-                    let mut b: Vec<u64> = sv.as_ref().iter().map(|x| x.to_bits()).collect();
-                    b.extend(sa.as_ref().iter().map(|x| x.to_bits()));
-                    b
-                };
-                let lines = shapes.lines().unwrap();
                 let on_lines = match (D::as_3d(&vel), D::as_3d(&acc)) {
                     (Some(vel3), Some(acc3)) => {
                         let (sv, sa) = gather_3d(&lines, p, vel3, acc3);

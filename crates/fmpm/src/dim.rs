@@ -52,6 +52,12 @@ pub trait Dim: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
         stress: &'a mut Self::Stress,
         def_grad: &'a mut Self::DefGrad,
     ) -> TensorsMut<'a>;
+    /// The stored tensors of a run of particles in their planar form in 2D, `None` in 3D:
+    /// lets generic code take the 2D-only eight-particle constitutive update without a cast.
+    fn as_planar_mut<'a>(
+        stress: &'a mut [Self::Stress],
+        def_grad: &'a mut [Self::DefGrad],
+    ) -> Option<(&'a mut [PlanarStress], &'a mut [PlanarDefGrad])>;
     /// The vector with the first `N` entries of `v` (the rest is ignored).
     fn from3(v: [f64; 3]) -> Self::Vector;
     /// `v` as three-component vectors in 3D, `None` in 2D: lets generic code take a 3D-only
@@ -83,6 +89,12 @@ impl Dim for D2 {
     fn tensors_mut<'a>(s: &'a mut PlanarStress, f: &'a mut PlanarDefGrad) -> TensorsMut<'a> {
         TensorsMut::Planar(s, f)
     }
+    fn as_planar_mut<'a>(
+        stress: &'a mut [PlanarStress],
+        def_grad: &'a mut [PlanarDefGrad],
+    ) -> Option<(&'a mut [PlanarStress], &'a mut [PlanarDefGrad])> {
+        Some((stress, def_grad))
+    }
     fn from3(v: [f64; 3]) -> [f64; 2] {
         [v[0], v[1]]
     }
@@ -100,6 +112,12 @@ impl Dim for D3 {
     #[inline(always)]
     fn tensors_mut<'a>(s: &'a mut [f64; 6], f: &'a mut [f64; 9]) -> TensorsMut<'a> {
         TensorsMut::Full(s, f)
+    }
+    fn as_planar_mut<'a>(
+        _: &'a mut [[f64; 6]],
+        _: &'a mut [[f64; 9]],
+    ) -> Option<(&'a mut [PlanarStress], &'a mut [PlanarDefGrad])> {
+        None
     }
     fn from3(v: [f64; 3]) -> [f64; 3] {
         v

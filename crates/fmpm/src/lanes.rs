@@ -411,6 +411,74 @@ mod imp {
             }
             out
         }
+
+        /// Eight four-value rows as four vectors of one entry each: `out[c]` holds entry c of
+        /// rows 0 … 7, by register shuffles (four 256-bit inserts, four unpacks, four
+        /// two-source permutes) instead of 32 single-lane loads.
+        #[inline(always)]
+        pub fn from_quads(rows: &[[f64; 4]; 8]) -> [F64x8; 4] {
+            // SAFETY: see the module comment; every load reads one row's four f64.
+            unsafe {
+                let row = |k: usize| _mm256_loadu_pd(rows[k].as_ptr());
+                // pair[k] = [row k | row k + 4].
+                let pair: [__m512d; 4] = std::array::from_fn(|k| {
+                    _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(row(k)), row(k + 4))
+                });
+                // [r0.0 r1.0 r0.2 r1.2 | r4.0 r5.0 r4.2 r5.2] and the like.
+                let even01 = _mm512_unpacklo_pd(pair[0], pair[1]);
+                let odd01 = _mm512_unpackhi_pd(pair[0], pair[1]);
+                let even23 = _mm512_unpacklo_pd(pair[2], pair[3]);
+                let odd23 = _mm512_unpackhi_pd(pair[2], pair[3]);
+                let (low, high) = quad_indices();
+                [
+                    F64x8(_mm512_permutex2var_pd(even01, low, even23)),
+                    F64x8(_mm512_permutex2var_pd(odd01, low, odd23)),
+                    F64x8(_mm512_permutex2var_pd(even01, high, even23)),
+                    F64x8(_mm512_permutex2var_pd(odd01, high, odd23)),
+                ]
+            }
+        }
+
+        /// The inverse of [`from_quads`](Self::from_quads): row k of the result holds lane
+        /// k of `entries[0]` … `entries[3]`.
+        #[inline(always)]
+        pub fn to_quads(entries: &[F64x8; 4]) -> [[f64; 4]; 8] {
+            let mut rows = [[0.0; 4]; 8];
+            // SAFETY: see the module comment; every store writes one row's four f64.
+            unsafe {
+                let (low, high) = quad_indices();
+                let [e0, e1, e2, e3] = entries.map(|e| e.0);
+                // The permutes of `from_quads` are their own inverse here.
+                let even01 = _mm512_permutex2var_pd(e0, low, e2);
+                let even23 = _mm512_permutex2var_pd(e0, high, e2);
+                let odd01 = _mm512_permutex2var_pd(e1, low, e3);
+                let odd23 = _mm512_permutex2var_pd(e1, high, e3);
+                let pair = [
+                    _mm512_unpacklo_pd(even01, odd01),
+                    _mm512_unpackhi_pd(even01, odd01),
+                    _mm512_unpacklo_pd(even23, odd23),
+                    _mm512_unpackhi_pd(even23, odd23),
+                ];
+                for (k, pair) in pair.into_iter().enumerate() {
+                    _mm256_storeu_pd(rows[k].as_mut_ptr(), _mm512_castpd512_pd256(pair));
+                    _mm256_storeu_pd(rows[k + 4].as_mut_ptr(), _mm512_extractf64x4_pd::<1>(pair));
+                }
+            }
+            rows
+        }
+    }
+
+    /// The two-source permutes of [`F64x8::from_quads`]: lanes 0, 1 and 4, 5 (`low`) or 2, 3
+    /// and 6, 7 (`high`) of each 256-bit half of the first source, then of the second.
+    #[inline(always)]
+    fn quad_indices() -> (__m512i, __m512i) {
+        // SAFETY: see the module comment.
+        unsafe {
+            (
+                _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0),
+                _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2),
+            )
+        }
     }
 
     macro_rules! binary {
@@ -519,6 +587,18 @@ pub(crate) mod portable {
         #[inline(always)]
         pub fn to_array(self) -> [f64; 8] {
             self.0
+        }
+
+        /// Eight four-value rows as four vectors of one entry each.
+        #[inline(always)]
+        pub fn from_quads(rows: &[[f64; 4]; 8]) -> [F64x8; 4] {
+            std::array::from_fn(|c| F64x8(std::array::from_fn(|k| rows[k][c])))
+        }
+
+        /// The inverse of [`from_quads`](Self::from_quads).
+        #[inline(always)]
+        pub fn to_quads(entries: &[F64x8; 4]) -> [[f64; 4]; 8] {
+            std::array::from_fn(|k| std::array::from_fn(|c| entries[c].0[k]))
         }
 
         #[inline(always)]
@@ -703,6 +783,13 @@ mod tests {
                         std::array::from_fn(|j| if j >= k && j < k + 4 { a[j - k] } else { 0.0 });
                     assert_eq!(bits(V::placed(&four, k)), placed.map(f64::to_bits));
                 }
+                let quads: [[f64; 4]; 8] =
+                    std::array::from_fn(|k| std::array::from_fn(|c| lanes(seed + 3 * k as u64)[c]));
+                let entries = V::from_quads(&quads);
+                for (c, entry) in entries.iter().enumerate() {
+                    assert_eq!(entry.to_array(), quads.map(|row| row[c]));
+                }
+                assert_eq!(V::to_quads(&entries), quads);
                 let s = [0, 1, 2, 3].map(|k| V::from_array(lanes(seed + 10 * k)));
                 let ds = [0, 1, 2, 3].map(|k| V::from_array(lanes(seed + 10 * k + 5)));
                 let rows = V::transpose_rows(&s, &ds);

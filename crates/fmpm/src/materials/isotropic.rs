@@ -16,6 +16,7 @@
 
 use super::{advance_def_grad, flatten, PointState};
 use crate::error::ModelError;
+use crate::lanes::Lanes;
 use crate::model::{Analysis, LinearElastic};
 use crate::particles::voigt::*;
 use crate::tensor_storage::{PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress, TensorsMut};
@@ -145,53 +146,85 @@ impl IsotropicElastic {
         work: &mut f64,
     ) {
         debug_assert!(!self.analysis.is_3d());
-        let (a, b, c, d) = (1.0 + du[0][0], du[0][1], du[1][0], 1.0 + du[1][1]);
-        let [f0, f1, f3, f4, _] = f.0;
-        f.0[FXX] = a * f0 + b * f3;
-        f.0[FXY] = a * f1 + b * f4;
-        f.0[FYX] = c * f0 + d * f3;
-        f.0[FYY] = c * f1 + d * f4;
-        f.0[FZZ] *= 1.0 + du[2][2];
-        self.update_2d(du, &mut s.0, &mut f.0[FZZ], work);
+        let du = PlanarIncrement::of(du);
+        advance_planar_def_grad(&du, &mut f.0);
+        self.update_2d(&du, &mut s.0, &mut f.0[FZZ], work);
     }
 
     /// The stress and work of [`Self::update_planar`]. Out of line on purpose: inlined into
-    /// the 2D strain passes it made them slower, by 5–10% with uGIMP and 10% with B2GIMP (more
-    /// live values in the gather's loop; measured side by side).
+    /// the 2D strain passes' one-particle loop it made them slower, by 5–10% with uGIMP and
+    /// 10% with B2GIMP (more live values in the gather's loop; measured side by side).
     #[inline(never)]
-    fn update_2d(&self, du: &[[f64; 3]; 3], s: &mut [f64; 4], fzz: &mut f64, work: &mut f64) {
+    fn update_2d(
+        &self,
+        du: &PlanarIncrement<f64>,
+        s: &mut [f64; 4],
+        fzz: &mut f64,
+        work: &mut f64,
+    ) {
+        self.stress_2d(du, s, fzz, work);
+    }
+
+    /// [`Self::update_planar`] on lanes ([`Lanes`]): the strain passes give it eight particles
+    /// at once, particle k in lane k of every argument. The operations are those of the
+    /// one-particle update in its order, lane by lane, so each particle's result is that
+    /// update's bit for bit.
+    #[inline(always)]
+    pub(crate) fn update_planar_lanes<L: Lanes>(
+        &self,
+        du: &PlanarIncrement<L>,
+        s: &mut [L; 4],
+        f: &mut [L; 5],
+        work: &mut L,
+    ) {
+        debug_assert!(!self.analysis.is_3d());
+        advance_planar_def_grad(du, f);
+        self.stress_2d(du, s, &mut f[FZZ], work);
+    }
+
+    /// The stress and work of the planar update on lanes ([`Lanes`]: one particle or eight).
+    #[inline(always)]
+    fn stress_2d<L: Lanes>(
+        &self,
+        du: &PlanarIncrement<L>,
+        s: &mut [L; 4],
+        fzz: &mut L,
+        work: &mut L,
+    ) {
         let (sxx, syy, szz, sxy) = (
             PlanarStress::XX,
             PlanarStress::YY,
             PlanarStress::ZZ,
             PlanarStress::XY,
         );
+        let k = |x: f64| L::splat(x);
         let old = *s;
-        let (dexx, deyy, dett) = (du[0][0], du[1][1], du[2][2]);
-        let dgxy = du[0][1] + du[1][0];
-        let dw = du[1][0] - du[0][1];
+        let (dexx, deyy, dett) = (du.xx, du.yy, du.zz);
+        let dgxy = du.xy + du.yx;
+        let dw = du.yx - du.xy;
         // Axisymmetry adds the hoop rate to the 3D stiffness; it is zero in planar analyses.
-        let dsxx = self.c11 * dexx + self.c12 * deyy + self.c12 * dett;
-        let dsyy = self.c12 * dexx + self.c11 * deyy + self.c12 * dett;
-        let dtau = self.c66 * dgxy;
+        let dsxx = k(self.c11) * dexx + k(self.c12) * deyy + k(self.c12) * dett;
+        let dsyy = k(self.c12) * dexx + k(self.c11) * deyy + k(self.c12) * dett;
+        let dtau = k(self.c66) * dgxy;
         s[sxx] = old[sxx] + dsxx - dw * old[sxy];
         s[syy] = old[syy] + dsyy + dw * old[sxy];
-        s[sxy] = old[sxy] + dtau + 0.5 * dw * (old[sxx] - old[syy]);
+        s[sxy] = old[sxy] + dtau + k(0.5) * dw * (old[sxx] - old[syy]);
         match self.analysis {
-            Analysis::PlaneStrain => s[szz] = old[szz] + self.lambda * (dexx + deyy),
+            Analysis::PlaneStrain => s[szz] = old[szz] + k(self.lambda) * (dexx + deyy),
             Analysis::Axisymmetric => {
-                s[szz] = old[szz] + self.c12 * (dexx + deyy) + self.c11 * dett;
-                *work += 0.5 * (old[szz] + s[szz]) * dett;
+                s[szz] = old[szz] + k(self.c12) * (dexx + deyy) + k(self.c11) * dett;
+                *work = *work + k(0.5) * (old[szz] + s[szz]) * dett;
             }
             _ => {
-                let dezz = -self.nu / (1.0 - self.nu) * (dexx + deyy);
-                *fzz *= 1.0 + dezz;
+                let dezz = k(-self.nu / (1.0 - self.nu)) * (dexx + deyy);
+                *fzz = *fzz * (k(1.0) + dezz);
             }
         }
-        *work += 0.5
-            * ((old[sxx] + s[sxx]) * dexx
-                + (old[syy] + s[syy]) * deyy
-                + (old[sxy] + s[sxy]) * dgxy);
+        *work = *work
+            + k(0.5)
+                * ((old[sxx] + s[sxx]) * dexx
+                    + (old[syy] + s[syy]) * deyy
+                    + (old[sxy] + s[sxy]) * dgxy);
     }
 
     fn update_3d(&self, du: &[[f64; 3]; 3], s: &mut [f64; 6], work: &mut f64, o: &[f64; 6]) {
@@ -226,6 +259,48 @@ impl IsotropicElastic {
             s[k] = o[k] + self.c66 * de[k] + r[k];
         }
         *work += 0.5 * (0..6).map(|k| (o[k] + s[k]) * de[k]).sum::<f64>();
+    }
+}
+
+/// F ← (I + Δu)F on a 2D particle's stored F (in-plane block and F_zz), on lanes.
+#[inline(always)]
+fn advance_planar_def_grad<L: Lanes>(du: &PlanarIncrement<L>, f: &mut [L; 5]) {
+    let one = L::splat(1.0);
+    let (a, b, c, d) = (one + du.xx, du.xy, du.yx, one + du.yy);
+    let [f0, f1, f3, f4, _] = *f;
+    f[FXX] = a * f0 + b * f3;
+    f[FXY] = a * f1 + b * f4;
+    f[FYX] = c * f0 + d * f3;
+    f[FYY] = c * f1 + d * f4;
+    f[FZZ] = f[FZZ] * (one + du.zz);
+}
+
+/// The entries of a 2D particle's Δu that the planar update reads, on lanes ([`Lanes`]).
+#[derive(Clone, Copy)]
+pub(crate) struct PlanarIncrement<L> {
+    /// Δu_xx.
+    pub xx: L,
+    /// Δu_xy.
+    pub xy: L,
+    /// Δu_yx.
+    pub yx: L,
+    /// Δu_yy.
+    pub yy: L,
+    /// Δu_zz (the axisymmetric hoop rate; zero in planar analyses).
+    pub zz: L,
+}
+
+impl PlanarIncrement<f64> {
+    /// The entries of one particle's Δu.
+    #[inline(always)]
+    pub fn of(du: &[[f64; 3]; 3]) -> Self {
+        PlanarIncrement {
+            xx: du[0][0],
+            xy: du[0][1],
+            yx: du[1][0],
+            yy: du[1][1],
+            zz: du[2][2],
+        }
     }
 }
 
@@ -327,5 +402,60 @@ mod tests {
         // TwoDisks: E = 1 MPa, ν = 0.33, ρ = 1.5 g/cm³ → c = 31428 mm/s (spec §5.1).
         let c = material(Analysis::PlaneStrain).wave_speed();
         assert!((c - 31428.0).abs() < 1.0, "c = {c}");
+    }
+    #[test]
+    fn eight_lane_planar_update_is_the_one_particle_update_bit_for_bit() {
+        use crate::lanes::F64x8;
+        // Varied values of either sign, an infinite increment in lane 5 and a NaN stress in
+        // lane 6 (their results must be the same non-finite bits too).
+        let value = |k: usize, i: usize| ((k * 7 + i * 3) % 11) as f64 * 0.037 - 0.16;
+        let mut du = [[[0.0; 3]; 3]; 8];
+        let mut stress = [PlanarStress([0.0; 4]); 8];
+        let mut def_grad = [PlanarDefGrad::IDENTITY; 8];
+        let mut work = [0.0; 8];
+        for k in 0..8 {
+            du[k] = [
+                [value(k, 0), value(k, 1), 0.0],
+                [value(k, 2), value(k, 3), 0.0],
+                [0.0, 0.0, value(k, 4)],
+            ];
+            stress[k].0 = std::array::from_fn(|c| 1e3 * value(k, 5 + c));
+            def_grad[k].0 = std::array::from_fn(|c| def_grad[k].0[c] + value(k, 9 + c));
+            work[k] = value(k, 14).abs();
+        }
+        du[5][0][1] = f64::INFINITY;
+        stress[6].0[XX] = f64::NAN;
+        let lanes = |f: &dyn Fn(usize) -> f64| F64x8::from_array(std::array::from_fn(f));
+        for analysis in [
+            Analysis::PlaneStrain,
+            Analysis::PlaneStress,
+            Analysis::Axisymmetric,
+        ] {
+            let m = material(analysis);
+            let (mut s, mut f, mut w) = (stress, def_grad, work);
+            for k in 0..8 {
+                m.update_planar(&du[k], &mut s[k], &mut f[k], &mut w[k]);
+            }
+            let increment = PlanarIncrement {
+                xx: lanes(&|k| du[k][0][0]),
+                xy: lanes(&|k| du[k][0][1]),
+                yx: lanes(&|k| du[k][1][0]),
+                yy: lanes(&|k| du[k][1][1]),
+                zz: lanes(&|k| du[k][2][2]),
+            };
+            let mut s8: [F64x8; 4] = std::array::from_fn(|c| lanes(&|k| stress[k].0[c]));
+            let mut f8: [F64x8; 5] = std::array::from_fn(|c| lanes(&|k| def_grad[k].0[c]));
+            let mut w8 = F64x8::from_array(work);
+            m.update_planar_lanes(&increment, &mut s8, &mut f8, &mut w8);
+            let bits = |v: F64x8| v.to_array().map(f64::to_bits);
+            for (c, &s8) in s8.iter().enumerate() {
+                assert_eq!(bits(s8), s.map(|s| s.0[c].to_bits()), "{analysis:?} σ[{c}]");
+            }
+            for (c, &f8) in f8.iter().enumerate() {
+                assert_eq!(bits(f8), f.map(|f| f.0[c].to_bits()), "{analysis:?} F[{c}]");
+            }
+            assert_eq!(bits(w8), w.map(f64::to_bits), "{analysis:?} work");
+            assert!(!s[5].0[XX].is_finite() && !s[6].0[XX].is_finite());
+        }
     }
 }

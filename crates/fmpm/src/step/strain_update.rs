@@ -4,12 +4,12 @@
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
-use crate::lanes::{F64x4, LineVectors};
-use crate::materials::{Material, PointState};
+use crate::lanes::{F64x4, F64x8, Lanes, LineVectors};
+use crate::materials::{IsotropicElastic, Material, PlanarIncrement, PointState};
 use crate::particles::ParticleSet;
 use crate::shape::{with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
-use crate::tensor_storage::{StoredDefGrad, StoredStress};
+use crate::tensor_storage::{PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -124,6 +124,56 @@ fn velocity_gradient_listed<D: Dim>(
     l
 }
 
+/// Particles per group of the 2D eight-lane constitutive update.
+const OCTET: usize = 8;
+
+/// L_p of particle p, in one monomorphic form per buffer layout (and 2D window width). A
+/// trait rather than a closure: its method can be forced inline where a pass calls it in a
+/// loop, which a closure's body cannot.
+trait VelocityGradient: Sync {
+    /// L_p.
+    fn at(&self, p: usize) -> [[f64; 3]; 3];
+}
+
+/// [`velocity_gradient_3d`].
+struct OnLines3d<'a, D: Dim> {
+    lines: Lines<'a, D>,
+    velocity: &'a [[f64; 3]],
+}
+
+/// [`velocity_gradient_on_lines`] on windows `W` nodes wide.
+struct OnLines<'a, D: Dim, const W: usize> {
+    lines: Lines<'a, D>,
+    velocity: &'a [D::Vector],
+}
+
+/// [`velocity_gradient_listed`].
+struct Listed<'a, D: Dim> {
+    shapes: &'a ShapeBuffers<D>,
+    velocity: &'a [D::Vector],
+}
+
+impl<D: Dim> VelocityGradient for OnLines3d<'_, D> {
+    #[inline(always)]
+    fn at(&self, p: usize) -> [[f64; 3]; 3] {
+        velocity_gradient_3d(&self.lines, self.lines.width(), p, self.velocity)
+    }
+}
+
+impl<D: Dim, const W: usize> VelocityGradient for OnLines<'_, D, W> {
+    #[inline(always)]
+    fn at(&self, p: usize) -> [[f64; 3]; 3] {
+        velocity_gradient_on_lines(&self.lines, W, p, self.velocity)
+    }
+}
+
+impl<D: Dim> VelocityGradient for Listed<'_, D> {
+    #[inline(always)]
+    fn at(&self, p: usize) -> [[f64; 3]; 3] {
+        velocity_gradient_listed(self.shapes, p, self.velocity)
+    }
+}
+
 /// The fields one strain update may write, of one particle.
 struct PointFields<'a, D: Dim> {
     stress: &'a mut D::Stress,
@@ -217,24 +267,30 @@ impl<D: Dim> StrainPass<'_, D> {
         // the gather's loops made the 2D passes 10% faster and the 3D ones 20% slower.
         let velocity = self.velocity;
         match (self.shapes.lines(), D::as_3d(velocity)) {
-            (Some(lines), Some(velocity)) => self.run_with(particles, |p| {
-                velocity_gradient_3d(&lines, lines.width(), p, velocity)
-            }),
+            (Some(lines), Some(velocity)) => {
+                self.run_with(particles, OnLines3d { lines, velocity })
+            }
             (Some(lines), None) => with_window_width!(lines.width(), W => {
-                self.run_with(particles, |p| velocity_gradient_on_lines(&lines, W, p, velocity))
+                self.run_with(particles, OnLines::<D, W> { lines, velocity })
             }),
-            (None, _) => self.run_with(particles, |p| {
-                velocity_gradient_listed(self.shapes, p, velocity)
-            }),
+            (None, _) => self.run_with(
+                particles,
+                Listed {
+                    shapes: self.shapes,
+                    velocity,
+                },
+            ),
         }
     }
 
-    /// The pass with L_p from `gradient(p)`.
+    /// The pass with L_p from `gradient`: in 2D eight particles at a time, so that a run of
+    /// Type 1 particles takes its constitutive update in eight-lane arithmetic
+    /// ([`Self::update_octet`]); in 3D one particle at a time.
     #[inline(always)]
     fn run_with(
         &self,
         particles: &mut ParticleSet<D>,
-        gradient: impl Fn(usize) -> [[f64; 3]; 3] + Sync,
+        gradient: impl VelocityGradient,
     ) -> Result<(), RunError> {
         let ParticleSet {
             material,
@@ -247,39 +303,180 @@ impl<D: Dim> StrainPass<'_, D> {
             ..
         } = particles;
         let first_bad = AtomicUsize::new(usize::MAX);
+        let failed = |p: usize| {
+            first_bad.fetch_min(p, Ordering::Relaxed);
+        };
+        if D::N == 3 {
+            (
+                stress.par_iter_mut(),
+                pressure.par_iter_mut(),
+                def_grad.par_iter_mut(),
+                left_cauchy_green.par_iter_mut(),
+                jacobian.par_iter_mut(),
+                work_energy.par_iter_mut(),
+            )
+                .into_par_iter()
+                .enumerate()
+                .with_min_len(256)
+                .for_each(|(p, (stress, pressure, def_grad, b, j, work))| {
+                    let mut fields = PointFields {
+                        stress,
+                        pressure,
+                        def_grad,
+                        b,
+                        j,
+                        work,
+                    };
+                    if !self.update_one(&gradient, p, material[p], &mut fields) {
+                        failed(p);
+                    }
+                });
+            return self.outcome(first_bad);
+        }
         (
-            stress.par_iter_mut(),
-            pressure.par_iter_mut(),
-            def_grad.par_iter_mut(),
-            left_cauchy_green.par_iter_mut(),
-            jacobian.par_iter_mut(),
-            work_energy.par_iter_mut(),
+            stress.par_chunks_mut(OCTET),
+            pressure.par_chunks_mut(OCTET),
+            def_grad.par_chunks_mut(OCTET),
+            left_cauchy_green.par_chunks_mut(OCTET),
+            jacobian.par_chunks_mut(OCTET),
+            work_energy.par_chunks_mut(OCTET),
         )
             .into_par_iter()
             .enumerate()
-            .with_min_len(256)
-            .for_each(|(p, (stress, pressure, def_grad, b, j, work))| {
-                let mut fields = PointFields {
-                    stress,
-                    pressure,
-                    def_grad,
-                    b,
-                    j,
-                    work,
-                };
-                self.shapes.prefetch_ahead(p);
-                if !self.update_point(gradient(p), material[p], &mut fields) {
-                    first_bad.fetch_min(p, Ordering::Relaxed);
+            .with_min_len(256 / OCTET)
+            .for_each(|(octet, (stress, pressure, def_grad, b, j, work))| {
+                let first = octet * OCTET;
+                let materials = &material[first..first + stress.len()];
+                if let (Some(elastic), Some((stress, def_grad))) = (
+                    self.octet_material(materials),
+                    D::as_planar_mut(stress, def_grad),
+                ) {
+                    let finite =
+                        self.update_octet(elastic, &gradient, first, stress, def_grad, work);
+                    if finite != u8::MAX {
+                        failed(first + (!finite).trailing_zeros() as usize);
+                    }
+                    return;
+                }
+                for (k, &m) in materials.iter().enumerate() {
+                    let mut fields = PointFields {
+                        stress: &mut stress[k],
+                        pressure: &mut pressure[k],
+                        def_grad: &mut def_grad[k],
+                        b: &mut b[k],
+                        j: &mut j[k],
+                        work: &mut work[k],
+                    };
+                    if !self.update_one(&gradient, first + k, m, &mut fields) {
+                        failed(first + k);
+                    }
                 }
             });
         self.outcome(first_bad)
+    }
+
+    /// L_p and the constitutive update of particle `p`; false when the new stress or J is not
+    /// finite.
+    #[inline(always)]
+    fn update_one(
+        &self,
+        gradient: &impl VelocityGradient,
+        p: usize,
+        material: u32,
+        fields: &mut PointFields<'_, D>,
+    ) -> bool {
+        self.shapes.prefetch_ahead(p);
+        self.update_point(gradient.at(p), material, fields)
+    }
+
+    /// The Type 1 material of a whole octet of particles that all have it, else `None`.
+    #[inline(always)]
+    fn octet_material(&self, materials: &[u32]) -> Option<&IsotropicElastic> {
+        let (&first, rest) = materials.split_first()?;
+        match &self.materials[first as usize] {
+            Material::IsotropicElastic(m)
+                if materials.len() == OCTET && rest.iter().all(|&x| x == first) =>
+            {
+                Some(m)
+            }
+            _ => None,
+        }
+    }
+
+    /// The strain update of the eight 2D particles from `first` on, which share the Type 1
+    /// material `elastic`: their L_p one by one, then Δu = L_p dt_s and
+    /// [`IsotropicElastic::update_planar_lanes`] once in [`F64x8`] lanes, particle k in lane
+    /// k (per particle the operations of the one-particle update, so the same bits). Bit k of
+    /// the result is set when particle k's new stress is finite.
+    #[inline(always)]
+    fn update_octet(
+        &self,
+        elastic: &IsotropicElastic,
+        gradient: &impl VelocityGradient,
+        first: usize,
+        stress: &mut [PlanarStress],
+        def_grad: &mut [PlanarDefGrad],
+        work: &mut [f64],
+    ) -> u8 {
+        let whole = "an octet holds eight particles";
+        let stress: &mut [PlanarStress; OCTET] = stress.try_into().expect(whole);
+        let def_grad: &mut [PlanarDefGrad; OCTET] = def_grad.try_into().expect(whole);
+        let work: &mut [f64; OCTET] = work.try_into().expect(whole);
+        let mut l_plane = [[0.0; 4]; OCTET];
+        let mut l_zz = [0.0; OCTET];
+        for k in 0..OCTET {
+            self.shapes.prefetch_ahead(first + k);
+            let l = gradient.at(first + k);
+            l_plane[k] = [l[0][0], l[0][1], l[1][0], l[1][1]];
+            l_zz[k] = l[2][2];
+        }
+        let dt = F64x8::splat(self.dt_s);
+        let [xx, xy, yx, yy] = F64x8::from_quads(&l_plane).map(|l| l * dt);
+        let du = PlanarIncrement {
+            xx,
+            xy,
+            yx,
+            yy,
+            zz: F64x8::from_array(l_zz) * dt,
+        };
+        let mut s = F64x8::from_quads(&stress.map(|s| s.0));
+        let [fxx, fxy, fyx, fyy] =
+            F64x8::from_quads(&def_grad.map(|f| [f.0[0], f.0[1], f.0[2], f.0[3]]));
+        let mut f = [
+            fxx,
+            fxy,
+            fyx,
+            fyy,
+            F64x8::from_array(def_grad.map(|f| f.0[4])),
+        ];
+        let mut w = F64x8::from_array(*work);
+        elastic.update_planar_lanes(&du, &mut s, &mut f, &mut w);
+        let infinity = F64x8::splat(f64::INFINITY);
+        let finite = s.iter().fold(u8::MAX, |m, s| m & s.abs().lt(infinity).0);
+        for (k, row) in F64x8::to_quads(&s).into_iter().enumerate() {
+            stress[k].0 = row;
+        }
+        let fzz = f[4].to_array();
+        for (k, row) in F64x8::to_quads(&[f[0], f[1], f[2], f[3]])
+            .into_iter()
+            .enumerate()
+        {
+            def_grad[k].0 = [row[0], row[1], row[2], row[3], fzz[k]];
+        }
+        *work = w.to_array();
+        finite
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shape::{three_d_lines_and_field, TENSOR_FAMILIES};
+    use crate::dim::D2;
+    use crate::model::{
+        Analysis, LinearElastic, MaterialSpec, MooneyRivlin, ShapeFunction, UJOption,
+    };
+    use crate::particles::NewParticle;
+    use crate::shape::{separable_lines, three_d_lines_and_field, TENSOR_FAMILIES};
 
     #[test]
     fn four_lane_3d_gradient_is_the_three_component_form_bit_for_bit() {
@@ -294,6 +491,165 @@ mod tests {
                     reference.map(|row| row.map(f64::to_bits)),
                     "{family:?}, particle {p}"
                 );
+            }
+        }
+    }
+    /// Type 1 (two of them) and Type 8 materials for a 2D pass.
+    fn mixed_materials(analysis: Analysis) -> Vec<Material> {
+        let elastic = |name: &str, e: f64| {
+            MaterialSpec::LinearElastic(LinearElastic {
+                name: name.into(),
+                rho: 1.5e-3,
+                e,
+                nu: 0.33,
+                alpha: 0.0,
+            })
+        };
+        let rubber = MaterialSpec::MooneyRivlin(MooneyRivlin {
+            name: "rubber".into(),
+            rho: 1e-3,
+            g1: 2e5,
+            g2: 0.0,
+            k: 1e6,
+            uj_option: UJOption::Default,
+            alpha: 0.0,
+        });
+        [elastic("a", 1e6), elastic("b", 3e6), rubber]
+            .iter()
+            .map(|spec| Material::new(spec, analysis).unwrap())
+            .collect()
+    }
+
+    /// Particles of `count` with varied stresses and deformation gradients, and materials by
+    /// octet: whole octets of material 0, an octet that mixes 0 and 1, one of material 2.
+    fn mixed_particles(count: usize) -> ParticleSet<D2> {
+        let mut pts = ParticleSet::<D2>::default();
+        for p in 0..count {
+            pts.push(NewParticle {
+                position: [0.0; 2],
+                velocity: [0.0; 2],
+                mass: 1.0,
+                half_size: [0.5; 2],
+                thickness: 1.0,
+                material: match p {
+                    16..=23 => (p % 3 == 0) as u32,
+                    32..=39 => 2,
+                    _ => 0,
+                },
+                angle: 0.0,
+                cell: 0,
+                temperature: 0.0,
+            });
+            let v = |i: usize| ((p * 5 + i * 3) % 13) as f64 * 0.01 - 0.06;
+            pts.stress[p].0 = std::array::from_fn(|c| 1e2 * v(c));
+            let f = &mut pts.def_grad[p].0;
+            for (c, f) in f.iter_mut().enumerate() {
+                *f += 0.1 * v(4 + c);
+            }
+            pts.work_energy[p] = v(9).abs();
+        }
+        pts
+    }
+
+    #[test]
+    fn two_d_pass_in_octets_gives_each_particles_own_update_bit_for_bit() {
+        let (shapes, count, end) = separable_lines::<D2>(ShapeFunction::UGimp);
+        // 60 particles: seven whole octets, then four that take the one-particle path.
+        assert!(count % OCTET != 0 && count > 5 * OCTET, "{count} particles");
+        let velocity: Vec<[f64; 2]> = (0..end)
+            .map(|i| [(i % 7) as f64 * 30.0 - 90.0, (i % 5) as f64 * 20.0 - 40.0])
+            .collect();
+        let clock = Clock {
+            time: 0.0,
+            step: 1,
+            dt: 1e-4,
+            max_time: 1.0,
+        };
+        for analysis in [
+            Analysis::PlaneStrain,
+            Analysis::PlaneStress,
+            Analysis::Axisymmetric,
+        ] {
+            let materials = mixed_materials(analysis);
+            let pass = StrainPass {
+                shapes: &shapes,
+                velocity: &velocity,
+                materials: &materials,
+                def_grad_terms: 2,
+                dt_s: 0.5 * clock.dt,
+                clock: &clock,
+                stage: "Update Strains First",
+            };
+            let mut pts = mixed_particles(count);
+            let mut reference = mixed_particles(count);
+            pass.run(&mut pts).unwrap();
+            for p in 0..count {
+                let mut du = velocity_gradient(&shapes, p, &velocity);
+                du.iter_mut().flatten().for_each(|x| *x *= pass.dt_s);
+                let r = &mut reference;
+                let mut st = PointState {
+                    stress: r.stress[p].to_voigt(),
+                    pressure: r.pressure[p],
+                    def_grad: r.def_grad[p].to_matrix(),
+                    b: r.left_cauchy_green[p],
+                    j: r.jacobian[p],
+                    work: r.work_energy[p],
+                };
+                materials[r.material[p] as usize].update(&du, &mut st, pass.def_grad_terms);
+                let bits = |x: &[f64]| x.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                let what = format!("{analysis:?}, particle {p}");
+                assert_eq!(
+                    bits(pts.stress[p].as_ref()),
+                    bits(&PlanarStress::from_voigt(&st.stress).0),
+                    "{what}"
+                );
+                assert_eq!(
+                    bits(pts.def_grad[p].as_ref()),
+                    bits(&PlanarDefGrad::from_matrix(&st.def_grad).0),
+                    "{what}"
+                );
+                assert_eq!(pts.work_energy[p].to_bits(), st.work.to_bits(), "{what}");
+                assert_eq!(pts.jacobian[p].to_bits(), st.j.to_bits(), "{what}");
+            }
+        }
+    }
+
+    #[test]
+    fn two_d_pass_reports_the_lowest_particle_whose_stress_is_not_finite() {
+        let (shapes, count, end) = separable_lines::<D2>(ShapeFunction::UGimp);
+        let velocity = vec![[1.0, -2.0]; end];
+        let clock = Clock {
+            time: 0.5,
+            step: 7,
+            dt: 1e-4,
+            max_time: 1.0,
+        };
+        let materials = mixed_materials(Analysis::PlaneStrain);
+        let pass = StrainPass {
+            shapes: &shapes,
+            velocity: &velocity,
+            materials: &materials,
+            def_grad_terms: 2,
+            dt_s: clock.dt,
+            clock: &clock,
+            stage: "Update Strains Last",
+        };
+        // In a whole Type 1 octet, the mixed octet, and the one-particle tail.
+        for bad in [[13, 58], [21, 45], [count - 1, count - 2]] {
+            let mut pts = mixed_particles(count);
+            for p in bad {
+                pts.stress[p].0[PlanarStress::XY] = f64::NAN;
+            }
+            match pass.run(&mut pts) {
+                Err(RunError::NonFinite {
+                    particle,
+                    step: 7,
+                    stage: "Update Strains Last",
+                    ..
+                }) => {
+                    assert_eq!(particle, bad[0].min(bad[1]) + 1, "{bad:?}")
+                }
+                other => panic!("{bad:?}: {other:?}"),
             }
         }
     }

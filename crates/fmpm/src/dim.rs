@@ -4,7 +4,9 @@
 //! 3D runs on [`D3`]. Anything that must be a fixed-size array is an associated type, because
 //! stable Rust does no arithmetic on const parameters (see `shared/style.md`, B2).
 
-use crate::tensor_storage::{PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress, TensorsMut};
+use crate::tensor_storage::{
+    PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress, TensorRunsMut, TensorsMut,
+};
 use std::fmt::Debug;
 use std::ops::{Index, IndexMut};
 
@@ -52,12 +54,12 @@ pub trait Dim: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
         stress: &'a mut Self::Stress,
         def_grad: &'a mut Self::DefGrad,
     ) -> TensorsMut<'a>;
-    /// The stored tensors of a run of particles in their planar form in 2D, `None` in 3D:
-    /// lets generic code take the 2D-only eight-particle constitutive update without a cast.
-    fn as_planar_mut<'a>(
+    /// The stored tensors of a run of particles in their layout, for the kernels that update
+    /// several particles at once.
+    fn tensor_runs_mut<'a>(
         stress: &'a mut [Self::Stress],
         def_grad: &'a mut [Self::DefGrad],
-    ) -> Option<(&'a mut [PlanarStress], &'a mut [PlanarDefGrad])>;
+    ) -> TensorRunsMut<'a>;
     /// The vector with the first `N` entries of `v` (the rest is ignored).
     fn from3(v: [f64; 3]) -> Self::Vector;
     /// `v` as three-component vectors in 3D, `None` in 2D: lets generic code take a 3D-only
@@ -89,11 +91,11 @@ impl Dim for D2 {
     fn tensors_mut<'a>(s: &'a mut PlanarStress, f: &'a mut PlanarDefGrad) -> TensorsMut<'a> {
         TensorsMut::Planar(s, f)
     }
-    fn as_planar_mut<'a>(
+    fn tensor_runs_mut<'a>(
         stress: &'a mut [PlanarStress],
         def_grad: &'a mut [PlanarDefGrad],
-    ) -> Option<(&'a mut [PlanarStress], &'a mut [PlanarDefGrad])> {
-        Some((stress, def_grad))
+    ) -> TensorRunsMut<'a> {
+        TensorRunsMut::Planar(stress, def_grad)
     }
     fn from3(v: [f64; 3]) -> [f64; 2] {
         [v[0], v[1]]
@@ -113,11 +115,11 @@ impl Dim for D3 {
     fn tensors_mut<'a>(s: &'a mut [f64; 6], f: &'a mut [f64; 9]) -> TensorsMut<'a> {
         TensorsMut::Full(s, f)
     }
-    fn as_planar_mut<'a>(
-        _: &'a mut [[f64; 6]],
-        _: &'a mut [[f64; 9]],
-    ) -> Option<(&'a mut [PlanarStress], &'a mut [PlanarDefGrad])> {
-        None
+    fn tensor_runs_mut<'a>(
+        stress: &'a mut [[f64; 6]],
+        def_grad: &'a mut [[f64; 9]],
+    ) -> TensorRunsMut<'a> {
+        TensorRunsMut::Full(stress, def_grad)
     }
     fn from3(v: [f64; 3]) -> [f64; 3] {
         v

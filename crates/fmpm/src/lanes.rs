@@ -413,13 +413,13 @@ mod imp {
         }
 
         /// Eight four-value rows as four vectors of one entry each: `out[c]` holds entry c of
-        /// rows 0 … 7, by register shuffles (four 256-bit inserts, four unpacks, four
+        /// rows(0) … rows(7), by register shuffles (four 256-bit inserts, four unpacks, four
         /// two-source permutes) instead of 32 single-lane loads.
         #[inline(always)]
-        pub fn from_quads(rows: &[[f64; 4]; 8]) -> [F64x8; 4] {
+        pub fn from_quads(rows: impl Fn(usize) -> [f64; 4]) -> [F64x8; 4] {
             // SAFETY: see the module comment; every load reads one row's four f64.
             unsafe {
-                let row = |k: usize| _mm256_loadu_pd(rows[k].as_ptr());
+                let row = |k: usize| _mm256_loadu_pd(rows(k).as_ptr());
                 // pair[k] = [row k | row k + 4].
                 let pair: [__m512d; 4] = std::array::from_fn(|k| {
                     _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(row(k)), row(k + 4))
@@ -439,12 +439,11 @@ mod imp {
             }
         }
 
-        /// The inverse of [`from_quads`](Self::from_quads): row k of the result holds lane
-        /// k of `entries[0]` … `entries[3]`.
+        /// The inverse of [`from_quads`](Self::from_quads): hands `rows` each row k, lane k
+        /// of `entries[0]` … `entries[3]`.
         #[inline(always)]
-        pub fn to_quads(entries: &[F64x8; 4]) -> [[f64; 4]; 8] {
-            let mut rows = [[0.0; 4]; 8];
-            // SAFETY: see the module comment; every store writes one row's four f64.
+        pub fn to_quads(entries: &[F64x8; 4], mut rows: impl FnMut(usize, [f64; 4])) {
+            // SAFETY: see the module comment; every store writes one local row's four f64.
             unsafe {
                 let (low, high) = quad_indices();
                 let [e0, e1, e2, e3] = entries.map(|e| e.0);
@@ -460,11 +459,13 @@ mod imp {
                     _mm512_unpackhi_pd(even23, odd23),
                 ];
                 for (k, pair) in pair.into_iter().enumerate() {
-                    _mm256_storeu_pd(rows[k].as_mut_ptr(), _mm512_castpd512_pd256(pair));
-                    _mm256_storeu_pd(rows[k + 4].as_mut_ptr(), _mm512_extractf64x4_pd::<1>(pair));
+                    let (mut low, mut high) = ([0.0; 4], [0.0; 4]);
+                    _mm256_storeu_pd(low.as_mut_ptr(), _mm512_castpd512_pd256(pair));
+                    _mm256_storeu_pd(high.as_mut_ptr(), _mm512_extractf64x4_pd::<1>(pair));
+                    rows(k, low);
+                    rows(k + 4, high);
                 }
             }
-            rows
         }
     }
 
@@ -591,14 +592,17 @@ pub(crate) mod portable {
 
         /// Eight four-value rows as four vectors of one entry each.
         #[inline(always)]
-        pub fn from_quads(rows: &[[f64; 4]; 8]) -> [F64x8; 4] {
+        pub fn from_quads(rows: impl Fn(usize) -> [f64; 4]) -> [F64x8; 4] {
+            let rows: [[f64; 4]; 8] = std::array::from_fn(rows);
             std::array::from_fn(|c| F64x8(std::array::from_fn(|k| rows[k][c])))
         }
 
         /// The inverse of [`from_quads`](Self::from_quads).
         #[inline(always)]
-        pub fn to_quads(entries: &[F64x8; 4]) -> [[f64; 4]; 8] {
-            std::array::from_fn(|k| std::array::from_fn(|c| entries[c].0[k]))
+        pub fn to_quads(entries: &[F64x8; 4], mut rows: impl FnMut(usize, [f64; 4])) {
+            for k in 0..8 {
+                rows(k, std::array::from_fn(|c| entries[c].0[k]));
+            }
         }
 
         #[inline(always)]
@@ -785,11 +789,13 @@ mod tests {
                 }
                 let quads: [[f64; 4]; 8] =
                     std::array::from_fn(|k| std::array::from_fn(|c| lanes(seed + 3 * k as u64)[c]));
-                let entries = V::from_quads(&quads);
+                let entries = V::from_quads(|k| quads[k]);
                 for (c, entry) in entries.iter().enumerate() {
                     assert_eq!(entry.to_array(), quads.map(|row| row[c]));
                 }
-                assert_eq!(V::to_quads(&entries), quads);
+                let mut back = [[0.0; 4]; 8];
+                V::to_quads(&entries, |k, row| back[k] = row);
+                assert_eq!(back, quads);
                 let s = [0, 1, 2, 3].map(|k| V::from_array(lanes(seed + 10 * k)));
                 let ds = [0, 1, 2, 3].map(|k| V::from_array(lanes(seed + 10 * k + 5)));
                 let rows = V::transpose_rows(&s, &ds);

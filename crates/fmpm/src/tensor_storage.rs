@@ -88,6 +88,12 @@ impl AsRef<[f64]> for PlanarStress {
     }
 }
 
+impl AsMut<[f64]> for PlanarStress {
+    fn as_mut(&mut self) -> &mut [f64] {
+        &mut self.0
+    }
+}
+
 impl StoredStress for PlanarStress {
     const ZERO: Self = PlanarStress([0.0; 4]);
     #[inline(always)]
@@ -133,6 +139,12 @@ impl AsRef<[f64]> for PlanarDefGrad {
     }
 }
 
+impl AsMut<[f64]> for PlanarDefGrad {
+    fn as_mut(&mut self) -> &mut [f64] {
+        &mut self.0
+    }
+}
+
 impl StoredDefGrad for PlanarDefGrad {
     const IDENTITY: Self = PlanarDefGrad([1.0, 0.0, 0.0, 1.0, 1.0]);
     #[inline(always)]
@@ -157,6 +169,14 @@ pub enum TensorsMut<'a> {
     Planar(&'a mut PlanarStress, &'a mut PlanarDefGrad),
     /// A 3D particle's.
     Full(&'a mut [f64; 6], &'a mut [f64; 9]),
+}
+
+/// The stored tensors of a run of particles, as the strain passes update them eight at a time.
+pub enum TensorRunsMut<'a> {
+    /// 2D particles'.
+    Planar(&'a mut [PlanarStress], &'a mut [PlanarDefGrad]),
+    /// 3D particles'.
+    Full(&'a mut [[f64; 6]], &'a mut [[f64; 9]]),
 }
 
 #[cfg(test)]

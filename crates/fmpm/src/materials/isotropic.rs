@@ -134,6 +134,32 @@ impl IsotropicElastic {
         self.update_3d(du, s, work, &old);
     }
 
+    /// [`Self::update_solid`] on lanes ([`Lanes`]), as [`Self::update_planar_lanes`] is the
+    /// planar update's: the same operations in the same order, lane by lane.
+    #[inline(always)]
+    pub(crate) fn update_solid_lanes<L: Lanes>(
+        &self,
+        du: &[[L; 3]; 3],
+        s: &mut [L; 6],
+        f: &mut [L; 9],
+        work: &mut L,
+    ) {
+        debug_assert!(self.analysis.is_3d());
+        let old = *s;
+        let one = L::splat(1.0);
+        let a: [[L; 3]; 3] = std::array::from_fn(|i| {
+            std::array::from_fn(|k| if i == k { du[i][k] + one } else { du[i][k] })
+        });
+        let b = *f;
+        // (I + Δu)F entry by entry, summed as `advance_def_grad` sums each row's lanes.
+        for i in 0..3 {
+            for j in 0..3 {
+                f[3 * i + j] = (a[i][0] * b[j] + a[i][1] * b[3 + j]) + a[i][2] * b[6 + j];
+            }
+        }
+        self.update_3d(du, s, work, &old);
+    }
+
     /// The update in a 2D analysis: F ← (I + Δu)F on the in-plane block (in 2D Δu has no
     /// out-of-plane shear terms, and its only out-of-plane normal term is the axisymmetric
     /// hoop rate Δu_θθ), then the stress.
@@ -227,7 +253,8 @@ impl IsotropicElastic {
                     + (old[sxy] + s[sxy]) * dgxy);
     }
 
-    fn update_3d(&self, du: &[[f64; 3]; 3], s: &mut [f64; 6], work: &mut f64, o: &[f64; 6]) {
+    fn update_3d<L: Lanes>(&self, du: &[[L; 3]; 3], s: &mut [L; 6], work: &mut L, o: &[L; 6]) {
+        let k = |x: f64| L::splat(x);
         let de = [
             du[0][0],
             du[1][1],
@@ -242,23 +269,26 @@ impl IsotropicElastic {
             du[2][1] - du[1][2],
         );
         let tr = de[0] + de[1] + de[2];
-        let two_g = 2.0 * self.c66;
-        let lam = self.c12;
+        let two_g = k(2.0 * self.c66);
+        let lam = k(self.c12);
+        let half = k(0.5);
         let r = [
             -wxy * o[XY] - wxz * o[XZ],
             wxy * o[XY] - wyz * o[YZ],
             wxz * o[XZ] + wyz * o[YZ],
-            0.5 * (wxy * o[XZ] + wxz * o[XY] + wyz * (o[YY] - o[ZZ])),
-            0.5 * (-wxy * o[YZ] + wxz * (o[XX] - o[ZZ]) + wyz * o[XY]),
-            0.5 * (wxy * (o[XX] - o[YY]) - wxz * o[YZ] - wyz * o[XZ]),
+            half * (wxy * o[XZ] + wxz * o[XY] + wyz * (o[YY] - o[ZZ])),
+            half * (-wxy * o[YZ] + wxz * (o[XX] - o[ZZ]) + wyz * o[XY]),
+            half * (wxy * (o[XX] - o[YY]) - wxz * o[YZ] - wyz * o[XZ]),
         ];
-        for k in 0..3 {
-            s[k] = o[k] + lam * tr + two_g * de[k] + r[k];
+        for i in 0..3 {
+            s[i] = o[i] + lam * tr + two_g * de[i] + r[i];
         }
-        for k in 3..6 {
-            s[k] = o[k] + self.c66 * de[k] + r[k];
+        for i in 3..6 {
+            s[i] = o[i] + k(self.c66) * de[i] + r[i];
         }
-        *work += 0.5 * (0..6).map(|k| (o[k] + s[k]) * de[k]).sum::<f64>();
+        // The sum as `Iterator::sum` forms it for one particle: from −0, in order.
+        let sum = (0..6).fold(k(-0.0), |sum, i| sum + (o[i] + s[i]) * de[i]);
+        *work = *work + half * sum;
     }
 }
 
@@ -457,5 +487,43 @@ mod tests {
             assert_eq!(bits(w8), w.map(f64::to_bits), "{analysis:?} work");
             assert!(!s[5].0[XX].is_finite() && !s[6].0[XX].is_finite());
         }
+    }
+    #[test]
+    fn eight_lane_solid_update_is_the_one_particle_update_bit_for_bit() {
+        use crate::lanes::F64x8;
+        let m = material(Analysis::ThreeD);
+        let value = |k: usize, i: usize| ((k * 7 + i * 3) % 17) as f64 * 0.023 - 0.19;
+        let mut du = [[[0.0; 3]; 3]; 8];
+        let mut stress = [[0.0; 6]; 8];
+        let mut def_grad = [[0.0; 9]; 8];
+        let mut work = [0.0; 8];
+        for k in 0..8 {
+            du[k] = std::array::from_fn(|i| std::array::from_fn(|j| value(k, 3 * i + j)));
+            stress[k] = std::array::from_fn(|c| 1e3 * value(k, 9 + c));
+            def_grad[k] =
+                std::array::from_fn(|c| f64::from(u8::from(c % 4 == 0)) + value(k, 15 + c));
+            work[k] = value(k, 24).abs();
+        }
+        du[3][2][1] = f64::INFINITY;
+        let (mut s, mut f, mut w) = (stress, def_grad, work);
+        for k in 0..8 {
+            m.update_solid(&du[k], &mut s[k], &mut f[k], &mut w[k]);
+        }
+        let lanes = |f: &dyn Fn(usize) -> f64| F64x8::from_array(std::array::from_fn(f));
+        let du8: [[F64x8; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| lanes(&|k| du[k][i][j])));
+        let mut s8: [F64x8; 6] = std::array::from_fn(|c| lanes(&|k| stress[k][c]));
+        let mut f8: [F64x8; 9] = std::array::from_fn(|c| lanes(&|k| def_grad[k][c]));
+        let mut w8 = F64x8::from_array(work);
+        m.update_solid_lanes(&du8, &mut s8, &mut f8, &mut w8);
+        let bits = |v: F64x8| v.to_array().map(f64::to_bits);
+        for (c, &s8) in s8.iter().enumerate() {
+            assert_eq!(bits(s8), s.map(|s| s[c].to_bits()), "σ[{c}]");
+        }
+        for (c, &f8) in f8.iter().enumerate() {
+            assert_eq!(bits(f8), f.map(|f| f[c].to_bits()), "F[{c}]");
+        }
+        assert_eq!(bits(w8), w.map(f64::to_bits), "work");
+        assert!(!s[3][YY].is_finite());
     }
 }

@@ -3,10 +3,10 @@
 //! The strain-update stages call [`Material::update`] once per particle with the velocity
 //! gradient increment Δu = L_p Δt_s (3×3; in 2D the out-of-plane row and column are zero and the
 //! material supplies ε_zz or σ_zz as the analysis requires). The enum is matched once per
-//! particle; each arm is a monomorphic kernel. In 2D the passes take eight particles at a
-//! time, and eight that share a Type 1 material are updated together in eight-lane
-//! arithmetic (the one-particle operations lane by lane, so the same bits); any other octet
-//! goes particle by particle. Later models (plasticity, viscoelasticity, rigid materials,
+//! particle; each arm is a monomorphic kernel. The passes take eight particles at a time, and
+//! eight that share a Type 1 material are updated together in eight-lane arithmetic (the
+//! one-particle operations lane by lane, so the same bits); any other octet goes particle by
+//! particle. Later models (plasticity, viscoelasticity, rigid materials,
 //! per-material damping) add arms here.
 
 mod isotropic;

@@ -5,11 +5,13 @@ use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
 use crate::lanes::{F64x4, F64x8, Lanes, LineVectors};
-use crate::materials::{IsotropicElastic, Material, PlanarIncrement, PointState};
+use crate::materials::{flatten, IsotropicElastic, Material, PlanarIncrement, PointState};
 use crate::particles::ParticleSet;
 use crate::shape::{with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
-use crate::tensor_storage::{PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress};
+use crate::tensor_storage::{
+    PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress, TensorRunsMut,
+};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -124,7 +126,7 @@ fn velocity_gradient_listed<D: Dim>(
     l
 }
 
-/// Particles per group of the 2D eight-lane constitutive update.
+/// Particles per group of the eight-lane constitutive update.
 const OCTET: usize = 8;
 
 /// L_p of particle p, in one monomorphic form per buffer layout (and 2D window width). A
@@ -283,9 +285,10 @@ impl<D: Dim> StrainPass<'_, D> {
         }
     }
 
-    /// The pass with L_p from `gradient`: in 2D eight particles at a time, so that a run of
-    /// Type 1 particles takes its constitutive update in eight-lane arithmetic
-    /// ([`Self::update_octet`]); in 3D one particle at a time.
+    /// The pass with L_p from `gradient`, eight particles at a time, so that eight Type 1
+    /// particles take their constitutive update together in eight-lane arithmetic
+    /// ([`Self::update_planar_octet`], [`Self::update_solid_octet`]); other octets, and the
+    /// last particles, one at a time.
     #[inline(always)]
     fn run_with(
         &self,
@@ -306,33 +309,6 @@ impl<D: Dim> StrainPass<'_, D> {
         let failed = |p: usize| {
             first_bad.fetch_min(p, Ordering::Relaxed);
         };
-        if D::N == 3 {
-            (
-                stress.par_iter_mut(),
-                pressure.par_iter_mut(),
-                def_grad.par_iter_mut(),
-                left_cauchy_green.par_iter_mut(),
-                jacobian.par_iter_mut(),
-                work_energy.par_iter_mut(),
-            )
-                .into_par_iter()
-                .enumerate()
-                .with_min_len(256)
-                .for_each(|(p, (stress, pressure, def_grad, b, j, work))| {
-                    let mut fields = PointFields {
-                        stress,
-                        pressure,
-                        def_grad,
-                        b,
-                        j,
-                        work,
-                    };
-                    if !self.update_one(&gradient, p, material[p], &mut fields) {
-                        failed(p);
-                    }
-                });
-            return self.outcome(first_bad);
-        }
         (
             stress.par_chunks_mut(OCTET),
             pressure.par_chunks_mut(OCTET),
@@ -347,12 +323,13 @@ impl<D: Dim> StrainPass<'_, D> {
             .for_each(|(octet, (stress, pressure, def_grad, b, j, work))| {
                 let first = octet * OCTET;
                 let materials = &material[first..first + stress.len()];
-                if let (Some(elastic), Some((stress, def_grad))) = (
-                    self.octet_material(materials),
-                    D::as_planar_mut(stress, def_grad),
-                ) {
-                    let finite =
-                        self.update_octet(elastic, &gradient, first, stress, def_grad, work);
+                if let Some(elastic) = self.octet_material(materials) {
+                    let finite = match D::tensor_runs_mut(stress, def_grad) {
+                        TensorRunsMut::Planar(stress, def_grad) => self
+                            .update_planar_octet(elastic, &gradient, first, stress, def_grad, work),
+                        TensorRunsMut::Full(stress, def_grad) => self
+                            .update_solid_octet(elastic, &gradient, first, stress, def_grad, work),
+                    };
                     if finite != u8::MAX {
                         failed(first + (!finite).trailing_zeros() as usize);
                     }
@@ -409,7 +386,7 @@ impl<D: Dim> StrainPass<'_, D> {
     /// k (per particle the operations of the one-particle update, so the same bits). Bit k of
     /// the result is set when particle k's new stress is finite.
     #[inline(always)]
-    fn update_octet(
+    fn update_planar_octet(
         &self,
         elastic: &IsotropicElastic,
         gradient: &impl VelocityGradient,
@@ -418,54 +395,145 @@ impl<D: Dim> StrainPass<'_, D> {
         def_grad: &mut [PlanarDefGrad],
         work: &mut [f64],
     ) -> u8 {
-        let whole = "an octet holds eight particles";
-        let stress: &mut [PlanarStress; OCTET] = stress.try_into().expect(whole);
-        let def_grad: &mut [PlanarDefGrad; OCTET] = def_grad.try_into().expect(whole);
-        let work: &mut [f64; OCTET] = work.try_into().expect(whole);
-        let mut l_plane = [[0.0; 4]; OCTET];
-        let mut l_zz = [0.0; OCTET];
-        for k in 0..OCTET {
-            self.shapes.prefetch_ahead(first + k);
-            let l = gradient.at(first + k);
-            l_plane[k] = [l[0][0], l[0][1], l[1][0], l[1][1]];
-            l_zz[k] = l[2][2];
-        }
+        // L_xx, L_xy, L_yx, L_yy, L_zz.
+        let l = self.octet_gradients(gradient, first, |l| {
+            [l[0][0], l[0][1], l[1][0], l[1][1], l[2][2]]
+        });
         let dt = F64x8::splat(self.dt_s);
-        let [xx, xy, yx, yy] = F64x8::from_quads(&l_plane).map(|l| l * dt);
+        let [xx, xy, yx, yy] = quad_lanes(&l, 0).map(|l| l * dt);
         let du = PlanarIncrement {
             xx,
             xy,
             yx,
             yy,
-            zz: F64x8::from_array(l_zz) * dt,
+            zz: entry_lanes(&l, 4) * dt,
         };
-        let mut s = F64x8::from_quads(&stress.map(|s| s.0));
-        let [fxx, fxy, fyx, fyy] =
-            F64x8::from_quads(&def_grad.map(|f| [f.0[0], f.0[1], f.0[2], f.0[3]]));
-        let mut f = [
-            fxx,
-            fxy,
-            fyx,
-            fyy,
-            F64x8::from_array(def_grad.map(|f| f.0[4])),
-        ];
+        let stress: &mut [PlanarStress; OCTET] = stress.try_into().expect(WHOLE);
+        let def_grad: &mut [PlanarDefGrad; OCTET] = def_grad.try_into().expect(WHOLE);
+        let mut s = quad_lanes(stress, 0);
+        let [fxx, fxy, fyx, fyy] = quad_lanes(def_grad, 0);
+        let mut f = [fxx, fxy, fyx, fyy, entry_lanes(def_grad, 4)];
+        let work: &mut [f64; OCTET] = work.try_into().expect(WHOLE);
         let mut w = F64x8::from_array(*work);
         elastic.update_planar_lanes(&du, &mut s, &mut f, &mut w);
-        let infinity = F64x8::splat(f64::INFINITY);
-        let finite = s.iter().fold(u8::MAX, |m, s| m & s.abs().lt(infinity).0);
-        for (k, row) in F64x8::to_quads(&s).into_iter().enumerate() {
-            stress[k].0 = row;
-        }
-        let fzz = f[4].to_array();
-        for (k, row) in F64x8::to_quads(&[f[0], f[1], f[2], f[3]])
-            .into_iter()
-            .enumerate()
-        {
-            def_grad[k].0 = [row[0], row[1], row[2], row[3], fzz[k]];
-        }
+        store_quad(stress, 0, &s);
+        store_quad(def_grad, 0, &[f[0], f[1], f[2], f[3]]);
+        store_entry(def_grad, 4, f[4]);
         *work = w.to_array();
-        finite
+        finite_lanes(&s)
     }
+
+    /// [`Self::update_planar_octet`] for eight 3D particles
+    /// ([`IsotropicElastic::update_solid_lanes`]).
+    #[inline(always)]
+    fn update_solid_octet(
+        &self,
+        elastic: &IsotropicElastic,
+        gradient: &impl VelocityGradient,
+        first: usize,
+        stress: &mut [[f64; 6]],
+        def_grad: &mut [[f64; 9]],
+        work: &mut [f64],
+    ) -> u8 {
+        let l = self.octet_gradients(gradient, first, flatten);
+        let dt = F64x8::splat(self.dt_s);
+        let [l0, l1, l2, l3] = quad_lanes(&l, 0).map(|l| l * dt);
+        let [l4, l5, l6, l7] = quad_lanes(&l, 4).map(|l| l * dt);
+        let du = [
+            [l0, l1, l2],
+            [l3, l4, l5],
+            [l6, l7, entry_lanes(&l, 8) * dt],
+        ];
+        let stress: &mut [[f64; 6]; OCTET] = stress.try_into().expect(WHOLE);
+        let def_grad: &mut [[f64; 9]; OCTET] = def_grad.try_into().expect(WHOLE);
+        let [s0, s1, s2, s3] = quad_lanes(stress, 0);
+        let mut s = [
+            s0,
+            s1,
+            s2,
+            s3,
+            entry_lanes(stress, 4),
+            entry_lanes(stress, 5),
+        ];
+        let [f0, f1, f2, f3] = quad_lanes(def_grad, 0);
+        let [f4, f5, f6, f7] = quad_lanes(def_grad, 4);
+        let mut f = [f0, f1, f2, f3, f4, f5, f6, f7, entry_lanes(def_grad, 8)];
+        let work: &mut [f64; OCTET] = work.try_into().expect(WHOLE);
+        let mut w = F64x8::from_array(*work);
+        elastic.update_solid_lanes(&du, &mut s, &mut f, &mut w);
+        store_quad(stress, 0, &[s[0], s[1], s[2], s[3]]);
+        store_entry(stress, 4, s[4]);
+        store_entry(stress, 5, s[5]);
+        store_quad(def_grad, 0, &[f[0], f[1], f[2], f[3]]);
+        store_quad(def_grad, 4, &[f[4], f[5], f[6], f[7]]);
+        store_entry(def_grad, 8, f[8]);
+        *work = w.to_array();
+        finite_lanes(&s)
+    }
+
+    /// The `entries` of L_p that an update reads, of the eight particles from `first` on.
+    #[inline(always)]
+    fn octet_gradients<const N: usize>(
+        &self,
+        gradient: &impl VelocityGradient,
+        first: usize,
+        entries: impl Fn(&[[f64; 3]; 3]) -> [f64; N],
+    ) -> [[f64; N]; OCTET] {
+        let mut rows = [[0.0; N]; OCTET];
+        for (k, row) in rows.iter_mut().enumerate() {
+            self.shapes.prefetch_ahead(first + k);
+            *row = entries(&gradient.at(first + k));
+        }
+        rows
+    }
+}
+
+/// What an octet's slices hold.
+const WHOLE: &str = "an octet holds eight particles";
+
+/// Entries `at .. at + 4` of eight rows as four vectors, entry by entry (particle k in lane k).
+#[inline(always)]
+fn quad_lanes<R: AsRef<[f64]>>(rows: &[R; OCTET], at: usize) -> [F64x8; 4] {
+    F64x8::from_quads(|k| {
+        *rows[k].as_ref()[at..]
+            .first_chunk()
+            .expect("four entries from `at`")
+    })
+}
+
+/// Entry `at` of eight rows in lanes.
+#[inline(always)]
+fn entry_lanes<R: AsRef<[f64]>>(rows: &[R; OCTET], at: usize) -> F64x8 {
+    let mut lanes = [0.0; OCTET];
+    for (lane, row) in lanes.iter_mut().zip(rows) {
+        *lane = row.as_ref()[at];
+    }
+    F64x8::from_array(lanes)
+}
+
+/// The inverse of [`quad_lanes`]: lane k of `entries` into entries `at .. at + 4` of row k.
+#[inline(always)]
+fn store_quad<R: AsMut<[f64]>>(rows: &mut [R; OCTET], at: usize, entries: &[F64x8; 4]) {
+    F64x8::to_quads(entries, |k, quad| {
+        rows[k].as_mut()[at..at + 4].copy_from_slice(&quad)
+    });
+}
+
+/// The inverse of [`entry_lanes`].
+#[inline(always)]
+fn store_entry<R: AsMut<[f64]>>(rows: &mut [R; OCTET], at: usize, entry: F64x8) {
+    for (row, value) in rows.iter_mut().zip(entry.to_array()) {
+        row.as_mut()[at] = value;
+    }
+}
+
+/// Bit k set when lane k of every entry is finite.
+#[inline(always)]
+fn finite_lanes(entries: &[F64x8]) -> u8 {
+    let infinity = F64x8::splat(f64::INFINITY);
+    entries
+        .iter()
+        .fold(u8::MAX, |m, s| m & s.abs().lt(infinity).0)
 }
 
 #[cfg(test)]
@@ -522,14 +590,15 @@ mod tests {
 
     /// Particles of `count` with varied stresses and deformation gradients, and materials by
     /// octet: whole octets of material 0, an octet that mixes 0 and 1, one of material 2.
-    fn mixed_particles(count: usize) -> ParticleSet<D2> {
-        let mut pts = ParticleSet::<D2>::default();
+    fn mixed_particles<D: Dim>(count: usize) -> ParticleSet<D> {
+        let mut pts = ParticleSet::<D>::default();
+        let planar = D::N == 2;
         for p in 0..count {
             pts.push(NewParticle {
-                position: [0.0; 2],
-                velocity: [0.0; 2],
+                position: D::Vector::default(),
+                velocity: D::Vector::default(),
                 mass: 1.0,
-                half_size: [0.5; 2],
+                half_size: D::Vector::default(),
                 thickness: 1.0,
                 material: match p {
                     16..=23 => (p % 3 == 0) as u32,
@@ -541,77 +610,113 @@ mod tests {
                 temperature: 0.0,
             });
             let v = |i: usize| ((p * 5 + i * 3) % 13) as f64 * 0.01 - 0.06;
-            pts.stress[p].0 = std::array::from_fn(|c| 1e2 * v(c));
-            let f = &mut pts.def_grad[p].0;
-            for (c, f) in f.iter_mut().enumerate() {
-                *f += 0.1 * v(4 + c);
-            }
-            pts.work_energy[p] = v(9).abs();
+            // No out-of-plane shears in 2D.
+            let stress: [f64; 6] = std::array::from_fn(|c| {
+                if planar && (c == 3 || c == 4) {
+                    0.0
+                } else {
+                    1e2 * v(c)
+                }
+            });
+            let def_grad: [f64; 9] = std::array::from_fn(|c| {
+                if planar && [2, 5, 6, 7].contains(&c) {
+                    0.0
+                } else {
+                    f64::from(u8::from(c % 4 == 0)) + 0.1 * v(6 + c)
+                }
+            });
+            pts.stress[p] = D::Stress::from_voigt(&stress);
+            pts.def_grad[p] = D::DefGrad::from_matrix(&def_grad);
+            pts.work_energy[p] = v(15).abs();
         }
         pts
     }
 
-    #[test]
-    fn two_d_pass_in_octets_gives_each_particles_own_update_bit_for_bit() {
-        let (shapes, count, end) = separable_lines::<D2>(ShapeFunction::UGimp);
-        // 60 particles: seven whole octets, then four that take the one-particle path.
-        assert!(count % OCTET != 0 && count > 5 * OCTET, "{count} particles");
-        let velocity: Vec<[f64; 2]> = (0..end)
-            .map(|i| [(i % 7) as f64 * 30.0 - 90.0, (i % 5) as f64 * 20.0 - 40.0])
-            .collect();
+    /// Runs the pass over [`mixed_particles`] and holds every particle to its own update
+    /// through [`Material::update`], bit for bit.
+    fn check_pass_against_each_particles_update<D: Dim>(
+        shapes: &ShapeBuffers<D>,
+        count: usize,
+        velocity: &[D::Vector],
+        analysis: Analysis,
+    ) {
+        // Seven whole octets or more, then a tail that takes the one-particle path.
+        assert!(
+            !count.is_multiple_of(OCTET) && count > 5 * OCTET,
+            "{count} particles"
+        );
         let clock = Clock {
             time: 0.0,
             step: 1,
             dt: 1e-4,
             max_time: 1.0,
         };
+        let materials = mixed_materials(analysis);
+        let pass = StrainPass {
+            shapes,
+            velocity,
+            materials: &materials,
+            def_grad_terms: 2,
+            dt_s: 0.5 * clock.dt,
+            clock: &clock,
+            stage: "Update Strains First",
+        };
+        let mut pts = mixed_particles::<D>(count);
+        let reference = mixed_particles::<D>(count);
+        pass.run(&mut pts).unwrap();
+        let bits = |x: &[f64]| x.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for p in 0..count {
+            let mut du = velocity_gradient(shapes, p, velocity);
+            du.iter_mut().flatten().for_each(|x| *x *= pass.dt_s);
+            let r = &reference;
+            let mut st = PointState {
+                stress: r.stress[p].to_voigt(),
+                pressure: r.pressure[p],
+                def_grad: r.def_grad[p].to_matrix(),
+                b: r.left_cauchy_green[p],
+                j: r.jacobian[p],
+                work: r.work_energy[p],
+            };
+            materials[r.material[p] as usize].update(&du, &mut st, pass.def_grad_terms);
+            let what = format!("{analysis:?}, particle {p}");
+            let stress = D::Stress::from_voigt(&st.stress);
+            let def_grad = D::DefGrad::from_matrix(&st.def_grad);
+            assert_eq!(
+                bits(pts.stress[p].as_ref()),
+                bits(stress.as_ref()),
+                "{what}"
+            );
+            assert_eq!(
+                bits(pts.def_grad[p].as_ref()),
+                bits(def_grad.as_ref()),
+                "{what}"
+            );
+            assert_eq!(pts.work_energy[p].to_bits(), st.work.to_bits(), "{what}");
+            assert_eq!(pts.jacobian[p].to_bits(), st.j.to_bits(), "{what}");
+            assert_eq!(bits(&pts.left_cauchy_green[p]), bits(&st.b), "{what}");
+        }
+    }
+
+    #[test]
+    fn pass_in_octets_gives_each_particles_own_update_bit_for_bit_in_2d() {
+        let (shapes, count, end) = separable_lines::<D2>(ShapeFunction::UGimp);
+        let velocity: Vec<[f64; 2]> = (0..end)
+            .map(|i| [(i % 7) as f64 * 30.0 - 90.0, (i % 5) as f64 * 20.0 - 40.0])
+            .collect();
         for analysis in [
             Analysis::PlaneStrain,
             Analysis::PlaneStress,
             Analysis::Axisymmetric,
         ] {
-            let materials = mixed_materials(analysis);
-            let pass = StrainPass {
-                shapes: &shapes,
-                velocity: &velocity,
-                materials: &materials,
-                def_grad_terms: 2,
-                dt_s: 0.5 * clock.dt,
-                clock: &clock,
-                stage: "Update Strains First",
-            };
-            let mut pts = mixed_particles(count);
-            let mut reference = mixed_particles(count);
-            pass.run(&mut pts).unwrap();
-            for p in 0..count {
-                let mut du = velocity_gradient(&shapes, p, &velocity);
-                du.iter_mut().flatten().for_each(|x| *x *= pass.dt_s);
-                let r = &mut reference;
-                let mut st = PointState {
-                    stress: r.stress[p].to_voigt(),
-                    pressure: r.pressure[p],
-                    def_grad: r.def_grad[p].to_matrix(),
-                    b: r.left_cauchy_green[p],
-                    j: r.jacobian[p],
-                    work: r.work_energy[p],
-                };
-                materials[r.material[p] as usize].update(&du, &mut st, pass.def_grad_terms);
-                let bits = |x: &[f64]| x.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                let what = format!("{analysis:?}, particle {p}");
-                assert_eq!(
-                    bits(pts.stress[p].as_ref()),
-                    bits(&PlanarStress::from_voigt(&st.stress).0),
-                    "{what}"
-                );
-                assert_eq!(
-                    bits(pts.def_grad[p].as_ref()),
-                    bits(&PlanarDefGrad::from_matrix(&st.def_grad).0),
-                    "{what}"
-                );
-                assert_eq!(pts.work_energy[p].to_bits(), st.work.to_bits(), "{what}");
-                assert_eq!(pts.jacobian[p].to_bits(), st.j.to_bits(), "{what}");
-            }
+            check_pass_against_each_particles_update(&shapes, count, &velocity, analysis);
         }
+    }
+
+    #[test]
+    fn pass_in_octets_gives_each_particles_own_update_bit_for_bit_in_3d() {
+        let (shapes, count, velocity) = three_d_lines_and_field(ShapeFunction::UGimp);
+        let velocity: Vec<[f64; 3]> = velocity.iter().map(|v| v.map(|x| 30.0 * x)).collect();
+        check_pass_against_each_particles_update(&shapes, count, &velocity, Analysis::ThreeD);
     }
 
     #[test]
@@ -636,7 +741,7 @@ mod tests {
         };
         // In a whole Type 1 octet, the mixed octet, and the one-particle tail.
         for bad in [[13, 58], [21, 45], [count - 1, count - 2]] {
-            let mut pts = mixed_particles(count);
+            let mut pts = mixed_particles::<D2>(count);
             for p in bad {
                 pts.stress[p].0[PlanarStress::XY] = f64::NAN;
             }

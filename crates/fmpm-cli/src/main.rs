@@ -47,6 +47,7 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
+    end_quietly_on_a_closed_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run(&args),
@@ -60,6 +61,18 @@ fn main() -> ExitCode {
             eprintln!("Error: {:#}", f.error());
             ExitCode::from(f.code())
         }
+    }
+}
+
+/// Lets a write to a closed pipe (`fmpm bench input.xml | head`) end the process, as it ends
+/// other command-line tools, instead of panicking in `println!`: Rust programs start with
+/// SIGPIPE ignored, which turns the write into an error that the print macros panic on.
+fn end_quietly_on_a_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: called first in `main`, before any other thread exists; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

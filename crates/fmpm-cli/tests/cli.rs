@@ -24,6 +24,24 @@ fn check_prints_a_summary_and_exits_0() {
 }
 
 #[test]
+fn output_into_a_closed_pipe_ends_the_process_without_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = Block::default().write(dir.path(), "block.xml");
+    // A pipe whose reading end is closed before fmpm starts: its first print meets it.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = std::process::Command::new(assert_cmd::cargo::cargo_bin("fmpm"))
+        .arg("check")
+        .arg(&input)
+        .stdout(writer)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_ne!(out.status.code(), Some(101), "{stderr}");
+}
+
+#[test]
 fn run_writes_the_global_archive_vtk_series_and_log_beside_the_input() {
     let dir = tempfile::tempdir().unwrap();
     let input = Block::default().write(dir.path(), "block.xml");

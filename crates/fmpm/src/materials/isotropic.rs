@@ -253,6 +253,7 @@ impl IsotropicElastic {
                     + (old[sxy] + s[sxy]) * dgxy);
     }
 
+    /// The stress and work of the 3D update, on lanes ([`Lanes`]: one particle or eight).
     fn update_3d<L: Lanes>(&self, du: &[[L; 3]; 3], s: &mut [L; 6], work: &mut L, o: &[L; 6]) {
         let k = |x: f64| L::splat(x);
         let de = [
@@ -433,6 +434,7 @@ mod tests {
         let c = material(Analysis::PlaneStrain).wave_speed();
         assert!((c - 31428.0).abs() < 1.0, "c = {c}");
     }
+
     #[test]
     fn eight_lane_planar_update_is_the_one_particle_update_bit_for_bit() {
         use crate::lanes::F64x8;
@@ -488,6 +490,7 @@ mod tests {
             assert!(!s[5].0[XX].is_finite() && !s[6].0[XX].is_finite());
         }
     }
+
     #[test]
     fn eight_lane_solid_update_is_the_one_particle_update_bit_for_bit() {
         use crate::lanes::F64x8;

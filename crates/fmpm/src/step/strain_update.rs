@@ -562,6 +562,7 @@ mod tests {
             }
         }
     }
+
     /// Type 1 (two of them) and Type 8 materials for a 2D pass.
     fn mixed_materials(analysis: Analysis) -> Vec<Material> {
         let elastic = |name: &str, e: f64| {

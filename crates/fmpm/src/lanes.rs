@@ -333,6 +333,16 @@ mod imp {
             unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) };
         }
 
+        /// Lane k from `lane(k)`: one value per particle of an octet, read where it lies.
+        #[inline(always)]
+        pub fn from_fn(lane: impl Fn(usize) -> f64) -> Self {
+            let mut values = [0.0; 8];
+            for (k, value) in values.iter_mut().enumerate() {
+                *value = lane(k);
+            }
+            Self::from_array(values)
+        }
+
         /// `x` in lanes `k..k + 4` (those below 8), zero in the others; `k` ≤ 4.
         #[inline(always)]
         pub fn placed(x: &[f64; 4], k: usize) -> Self {
@@ -588,6 +598,12 @@ pub(crate) mod portable {
         #[inline(always)]
         pub fn to_array(self) -> [f64; 8] {
             self.0
+        }
+
+        /// Lane k from `lane(k)`.
+        #[inline(always)]
+        pub fn from_fn(lane: impl Fn(usize) -> f64) -> Self {
+            F64x8(std::array::from_fn(lane))
         }
 
         /// Eight four-value rows as four vectors of one entry each.

@@ -504,11 +504,7 @@ fn quad_lanes<R: AsRef<[f64]>>(rows: &[R; OCTET], at: usize) -> [F64x8; 4] {
 /// Entry `at` of eight rows in lanes.
 #[inline(always)]
 fn entry_lanes<R: AsRef<[f64]>>(rows: &[R; OCTET], at: usize) -> F64x8 {
-    let mut lanes = [0.0; OCTET];
-    for (lane, row) in lanes.iter_mut().zip(rows) {
-        *lane = row.as_ref()[at];
-    }
-    F64x8::from_array(lanes)
+    F64x8::from_fn(|k| rows[k].as_ref()[at])
 }
 
 /// The inverse of [`quad_lanes`]: lane k of `entries` into entries `at .. at + 4` of row k.

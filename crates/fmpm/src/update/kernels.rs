@@ -2,17 +2,19 @@
 
 use crate::dim::Dim;
 use crate::error::RunError;
-use crate::lanes::{F64x4, LineVectors};
+use crate::lanes::{F64x4, F64x8, Lanes, LineVectors};
 use crate::particles::ParticleSet;
 use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// One method's particle move, given Sv = Σ S v and Sa = Σ S a at the particle.
+/// One method's particle move, given Sv = Σ S v and Sa = Σ S a at the particle, on lanes
+/// ([`Lanes`]): one particle's component, or the same component of eight particles at once
+/// with the one-particle operations in each lane.
 pub(crate) trait Kernel: Sync {
     /// Updates one component of x and v.
-    fn apply(sv: f64, sa: f64, x: &mut f64, v: &mut f64, alpha_g: f64, alpha_p: f64, dt: f64);
+    fn apply<L: Lanes>(sv: L, sa: L, x: &mut L, v: &mut L, alpha_g: L, alpha_p: L, dt: L);
 }
 
 /// FLIP (`nairnmpm-behaviour.md` §5.3 step 8, §8.5).
@@ -24,38 +26,44 @@ pub(crate) struct Xpic;
 
 impl Kernel for Flip {
     #[inline(always)]
-    fn apply(sv: f64, sa: f64, x: &mut f64, v: &mut f64, alpha_g: f64, alpha_p: f64, dt: f64) {
+    fn apply<L: Lanes>(sv: L, sa: L, x: &mut L, v: &mut L, alpha_g: L, alpha_p: L, dt: L) {
         let v_damp = sv - dt * sa;
         let dv = dt * (sa - (alpha_g * v_damp + alpha_p * *v));
-        *x += dt * (v_damp + 0.5 * dv);
-        *v += dv;
+        *x = *x + dt * (v_damp + L::splat(0.5) * dv);
+        *v = *v + dv;
     }
 }
 
 impl Kernel for Fmpm {
     #[inline(always)]
-    fn apply(sv: f64, _sa: f64, x: &mut f64, v: &mut f64, alpha_g: f64, alpha_p: f64, dt: f64) {
+    fn apply<L: Lanes>(sv: L, _sa: L, x: &mut L, v: &mut L, alpha_g: L, alpha_p: L, dt: L) {
         let v_new = sv - (alpha_g * sv + alpha_p * *v) * dt;
-        *x += 0.5 * (*v + v_new) * dt;
+        *x = *x + L::splat(0.5) * (*v + v_new) * dt;
         *v = v_new;
     }
 }
 
 impl Kernel for Xpic {
     #[inline(always)]
-    fn apply(sv: f64, _sa: f64, x: &mut f64, v: &mut f64, alpha_g: f64, alpha_p: f64, dt: f64) {
+    fn apply<L: Lanes>(sv: L, _sa: L, x: &mut L, v: &mut L, alpha_g: L, alpha_p: L, dt: L) {
         let v_new = sv - (alpha_g * sv + alpha_p * *v) * dt;
-        *x += (sv + 0.5 * (v_new - *v)) * dt;
+        *x = *x + (sv + L::splat(0.5) * (v_new - *v)) * dt;
         *v = v_new;
     }
 }
+
+/// Particles per group of the eight-lane move.
+const OCTET: usize = 8;
 
 /// Moves every particle with kernel `K` from nodal velocity `vel` and acceleration `acc`;
 /// `alpha_p[m]` is the particle-damping coefficient of material m's particles.
 ///
 /// Sv and Sa come from the gather that fits the shape buffers' layout, chosen once for the
 /// pass: line by line on separable windows (four lanes per node in 3D), node by node
-/// otherwise; every form gives the sums of [`ShapeBuffers::visit`] in its node order.
+/// otherwise; every form gives the sums of [`ShapeBuffers::visit`] in its node order. In 2D
+/// the particles go eight at a time: their sums one by one, then the kernel once in
+/// [`F64x8`] lanes per component, which gives each particle the one-particle result bit for
+/// bit.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn move_particles<D: Dim, K: Kernel>(
     particles: &mut ParticleSet<D>,
@@ -73,14 +81,61 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
         clock,
     };
     match (shapes.lines(), D::as_3d(vel).zip(D::as_3d(acc))) {
-        (Some(lines), Some((vel3, acc3))) => pass.run::<K>(particles, |p| {
-            let (sv, sa) = gather_3d(&lines, p, vel3, acc3);
-            (D::from3(sv), D::from3(sa))
-        }),
+        (Some(lines), Some((vel, acc))) => pass.run::<K>(particles, OnLines3d { lines, vel, acc }),
         (Some(lines), None) => with_window_width!(lines.width(), W => {
-            pass.run::<K>(particles, |p| gather_on_lines::<D, W>(&lines, p, vel, acc))
+            pass.run::<K>(particles, OnLines::<D, W> { lines, vel, acc })
         }),
-        (None, _) => pass.run::<K>(particles, |p| gather_by_node(shapes, p, vel, acc)),
+        (None, _) => pass.run::<K>(particles, ByNode { shapes, vel, acc }),
+    }
+}
+
+/// (Sv, Sa) at particle p, in one monomorphic form per buffer layout (and window width): a
+/// trait rather than a closure, so that the octet's loop can have it inline.
+trait Gather<D: Dim>: Sync {
+    /// (Sv, Sa).
+    fn at(&self, p: usize) -> (D::Vector, D::Vector);
+}
+
+/// [`gather_by_node`].
+struct ByNode<'a, D: Dim> {
+    shapes: &'a ShapeBuffers<D>,
+    vel: &'a [D::Vector],
+    acc: &'a [D::Vector],
+}
+
+/// [`gather_on_lines`] on windows `W` nodes wide.
+struct OnLines<'a, D: Dim, const W: usize> {
+    lines: Lines<'a, D>,
+    vel: &'a [D::Vector],
+    acc: &'a [D::Vector],
+}
+
+/// [`gather_3d`].
+struct OnLines3d<'a, D: Dim> {
+    lines: Lines<'a, D>,
+    vel: &'a [[f64; 3]],
+    acc: &'a [[f64; 3]],
+}
+
+impl<D: Dim> Gather<D> for ByNode<'_, D> {
+    #[inline(always)]
+    fn at(&self, p: usize) -> (D::Vector, D::Vector) {
+        gather_by_node(self.shapes, p, self.vel, self.acc)
+    }
+}
+
+impl<D: Dim, const W: usize> Gather<D> for OnLines<'_, D, W> {
+    #[inline(always)]
+    fn at(&self, p: usize) -> (D::Vector, D::Vector) {
+        gather_on_lines::<D, W>(&self.lines, p, self.vel, self.acc)
+    }
+}
+
+impl<D: Dim> Gather<D> for OnLines3d<'_, D> {
+    #[inline(always)]
+    fn at(&self, p: usize) -> (D::Vector, D::Vector) {
+        let (sv, sa) = gather_3d(&self.lines, p, self.vel, self.acc);
+        (D::from3(sv), D::from3(sa))
     }
 }
 
@@ -94,40 +149,63 @@ struct MovePass<'a, D: Dim> {
 }
 
 impl<D: Dim> MovePass<'_, D> {
-    /// The pass with (Sv, Sa) at particle p from `gather(p)`.
+    /// The pass with (Sv, Sa) at particle p from `gather`: in 2D eight particles at a time
+    /// (the last ones one by one), in 3D one at a time.
     #[inline(always)]
     fn run<K: Kernel>(
         &self,
         particles: &mut ParticleSet<D>,
-        gather: impl Fn(usize) -> (D::Vector, D::Vector) + Sync,
+        gather: impl Gather<D>,
     ) -> Result<(), RunError> {
-        let MovePass {
-            shapes,
-            alpha_g,
-            alpha_p,
-            clock,
-        } = *self;
-        let dt = clock.dt;
         let material = &particles.material;
         // The lowest-numbered particle that went non-finite, whatever the thread count.
         let first_bad = AtomicUsize::new(usize::MAX);
+        let failed = |p: usize| {
+            first_bad.fetch_min(p, Ordering::Relaxed);
+        };
+        if D::N == 3 {
+            // In 3D the octets measured 10% slower: one particle at a time.
+            particles
+                .position
+                .par_iter_mut()
+                .zip(particles.velocity.par_iter_mut())
+                .enumerate()
+                .with_min_len(256)
+                .for_each(|(p, (x, v))| {
+                    if !self.move_one::<K>(&gather, p, material[p], x, v) {
+                        failed(p);
+                    }
+                });
+            return self.outcome(first_bad);
+        }
         particles
             .position
-            .par_iter_mut()
-            .zip(particles.velocity.par_iter_mut())
+            .par_chunks_mut(OCTET)
+            .zip(particles.velocity.par_chunks_mut(OCTET))
             .enumerate()
-            .with_min_len(256)
-            .for_each(|(p, (x, v))| {
-                shapes.prefetch_ahead(p);
-                let (sv, sa) = gather(p);
-                let ap = alpha_p[material[p] as usize];
-                for k in 0..D::N {
-                    K::apply(sv[k], sa[k], &mut x[k], &mut v[k], alpha_g, ap, dt);
+            .with_min_len(256 / OCTET)
+            .for_each(|(octet, (x, v))| {
+                let first = octet * OCTET;
+                if let (Ok(x), Ok(v)) = (x.try_into(), v.try_into()) {
+                    let finite = self.move_octet::<K>(&gather, first, material, x, v);
+                    if finite != u8::MAX {
+                        failed(first + (!finite).trailing_zeros() as usize);
+                    }
+                    return;
                 }
-                if (0..D::N).any(|k| !x[k].is_finite() || !v[k].is_finite()) {
-                    first_bad.fetch_min(p, Ordering::Relaxed);
+                for (k, (x, v)) in x.iter_mut().zip(v.iter_mut()).enumerate() {
+                    let p = first + k;
+                    if !self.move_one::<K>(&gather, p, material[p], x, v) {
+                        failed(p);
+                    }
                 }
             });
+        self.outcome(first_bad)
+    }
+
+    /// The error for the lowest-numbered particle whose move failed, if any.
+    fn outcome(&self, first_bad: AtomicUsize) -> Result<(), RunError> {
+        let clock = self.clock;
         match first_bad.into_inner() {
             usize::MAX => Ok(()),
             p => Err(RunError::NonFinite {
@@ -138,6 +216,67 @@ impl<D: Dim> MovePass<'_, D> {
                 stage: "Update Particles",
             }),
         }
+    }
+
+    /// Moves particle `p`; false when its new x or v is not finite.
+    #[inline(always)]
+    fn move_one<K: Kernel>(
+        &self,
+        gather: &impl Gather<D>,
+        p: usize,
+        material: u32,
+        x: &mut D::Vector,
+        v: &mut D::Vector,
+    ) -> bool {
+        self.shapes.prefetch_ahead(p);
+        let (sv, sa) = gather.at(p);
+        let ap = self.alpha_p[material as usize];
+        for k in 0..D::N {
+            K::apply(
+                sv[k],
+                sa[k],
+                &mut x[k],
+                &mut v[k],
+                self.alpha_g,
+                ap,
+                self.clock.dt,
+            );
+        }
+        (0..D::N).all(|k| x[k].is_finite() && v[k].is_finite())
+    }
+
+    /// Moves the eight particles from `first` on: bit k of the result is set when particle
+    /// k's new x and v are finite.
+    #[inline(always)]
+    fn move_octet<K: Kernel>(
+        &self,
+        gather: &impl Gather<D>,
+        first: usize,
+        material: &[u32],
+        x: &mut [D::Vector; OCTET],
+        v: &mut [D::Vector; OCTET],
+    ) -> u8 {
+        let mut sums = [(D::Vector::default(), D::Vector::default()); OCTET];
+        for (k, sum) in sums.iter_mut().enumerate() {
+            self.shapes.prefetch_ahead(first + k);
+            *sum = gather.at(first + k);
+        }
+        let alpha_p = F64x8::from_fn(|k| self.alpha_p[material[first + k] as usize]);
+        let (alpha_g, dt) = (F64x8::splat(self.alpha_g), F64x8::splat(self.clock.dt));
+        let infinity = F64x8::splat(f64::INFINITY);
+        let mut finite = u8::MAX;
+        for c in 0..D::N {
+            let sv = F64x8::from_fn(|k| sums[k].0[c]);
+            let sa = F64x8::from_fn(|k| sums[k].1[c]);
+            let (mut xc, mut vc) = (F64x8::from_fn(|k| x[k][c]), F64x8::from_fn(|k| v[k][c]));
+            K::apply(sv, sa, &mut xc, &mut vc, alpha_g, alpha_p, dt);
+            finite &= xc.abs().lt(infinity).0 & vc.abs().lt(infinity).0;
+            for (k, (xk, vk)) in xc.to_array().into_iter().zip(vc.to_array()).enumerate() {
+                x[k][c] = xk;
+                v[k][c] = vk;
+            }
+        }
+        finite
     }
 }
 
@@ -214,6 +353,8 @@ fn gather_3d<D: Dim>(
 mod tests {
     use super::*;
     use crate::dim::{D2, D3};
+    use crate::model::ShapeFunction;
+    use crate::particles::NewParticle;
     use crate::shape::{separable_lines, TENSOR_FAMILIES};
 
     /// The line gathers give the node-by-node sums bit for bit, in 2D and 3D, for every
@@ -267,5 +408,93 @@ mod tests {
     #[test]
     fn line_gathers_match_the_per_node_sums_in_3d() {
         line_gathers_match_the_per_node_sums::<D3>();
+    }
+    /// Particles of `count` with varied positions, velocities and materials (0 and 1).
+    fn moving_particles(count: usize) -> ParticleSet<D2> {
+        let mut pts = ParticleSet::<D2>::default();
+        for p in 0..count {
+            let v = |i: usize| ((p * 5 + i * 3) % 13) as f64 * 0.7 - 4.0;
+            pts.push(NewParticle {
+                position: [1.0 + 0.01 * v(0), 2.0 + 0.01 * v(1)],
+                velocity: [v(2), v(3)],
+                mass: 1.0,
+                half_size: [0.5; 2],
+                thickness: 1.0,
+                material: u32::from(p % 5 == 2),
+                angle: 0.0,
+                cell: 0,
+                temperature: 0.0,
+            });
+        }
+        pts
+    }
+
+    /// The 2D pass in octets gives every particle its own one-particle move, bit for bit,
+    /// for each kernel; `bad` particles start with a NaN velocity and the lowest one is
+    /// reported.
+    fn check_octet_move<K: Kernel>(bad: &[usize]) {
+        let (shapes, count, end) = separable_lines::<D2>(ShapeFunction::UGimp);
+        assert!(
+            !count.is_multiple_of(OCTET),
+            "{count} particles: the tail must run too"
+        );
+        let field = |scale: f64| -> Vec<[f64; 2]> {
+            (0..end)
+                .map(|i| {
+                    [
+                        scale * ((i * 3) % 11) as f64 - 4.0,
+                        scale * ((i * 7) % 5) as f64,
+                    ]
+                })
+                .collect()
+        };
+        let (vel, acc) = (field(1.3), field(-2.1));
+        let alpha_p = [0.0, 0.37];
+        let clock = Clock {
+            time: 0.5,
+            step: 3,
+            dt: 1e-3,
+            max_time: 1.0,
+        };
+        let mut pts = moving_particles(count);
+        for &p in bad {
+            pts.velocity[p][1] = f64::NAN;
+        }
+        let mut reference = pts.clone();
+        let result = move_particles::<D2, K>(&mut pts, &shapes, &vel, &acc, 0.2, &alpha_p, &clock);
+        for p in 0..count {
+            let (sv, sa) = gather_by_node(&shapes, p, &vel, &acc);
+            let r = &mut reference;
+            let ap = alpha_p[r.material[p] as usize];
+            for c in 0..2 {
+                let (x, v) = (&mut r.position[p][c], &mut r.velocity[p][c]);
+                K::apply(sv[c], sa[c], x, v, 0.2, ap, clock.dt);
+            }
+            let bits = |x: [f64; 2]| x.map(f64::to_bits);
+            assert_eq!(bits(pts.position[p]), bits(r.position[p]), "particle {p}");
+            assert_eq!(bits(pts.velocity[p]), bits(r.velocity[p]), "particle {p}");
+        }
+        match (result, bad.iter().min()) {
+            (Ok(()), None) => {}
+            (Err(RunError::NonFinite { particle, .. }), Some(&first)) => {
+                assert_eq!(particle, first + 1)
+            }
+            (other, first) => panic!("{other:?} with bad particles from {first:?}"),
+        }
+    }
+
+    #[test]
+    fn two_d_octets_move_each_particle_as_the_one_particle_kernel_does() {
+        check_octet_move::<Flip>(&[]);
+        check_octet_move::<Fmpm>(&[]);
+        check_octet_move::<Xpic>(&[]);
+    }
+
+    #[test]
+    fn two_d_octets_report_the_lowest_particle_that_went_non_finite() {
+        let count = separable_lines::<D2>(ShapeFunction::UGimp).1;
+        for bad in [vec![13, 50], vec![50, 21], vec![count - 1]] {
+            check_octet_move::<Flip>(&bad);
+        }
     }
 }

@@ -130,6 +130,10 @@ impl Mask8 {
 
 pub(crate) use imp::F64x8;
 
+/// Particles per group where a pass updates particles in [`F64x8`] lanes, particle k of the
+/// group in lane k (the strain passes' Type 1 update, the 2D particle move).
+pub(crate) const OCTET: usize = 8;
+
 pub(crate) use quad::{F64x4, LineVectors};
 
 /// Four lanes for 3D nodal vectors: a node's three components and one lane past them.

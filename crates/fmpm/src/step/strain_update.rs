@@ -4,7 +4,7 @@
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
-use crate::lanes::{F64x4, F64x8, Lanes, LineVectors};
+use crate::lanes::{F64x4, F64x8, Lanes, LineVectors, OCTET};
 use crate::materials::{flatten, IsotropicElastic, Material, PlanarIncrement, PointState};
 use crate::particles::ParticleSet;
 use crate::shape::{with_window_width, Lines, ShapeBuffers};
@@ -125,9 +125,6 @@ fn velocity_gradient_listed<D: Dim>(
     });
     l
 }
-
-/// Particles per group of the eight-lane constitutive update.
-const OCTET: usize = 8;
 
 /// L_p of particle p, in one monomorphic form per buffer layout (and 2D window width). A
 /// trait rather than a closure: its method can be forced inline where a pass calls it in a

@@ -2,7 +2,7 @@
 
 use crate::dim::Dim;
 use crate::error::RunError;
-use crate::lanes::{F64x4, F64x8, Lanes, LineVectors};
+use crate::lanes::{F64x4, F64x8, Lanes, LineVectors, OCTET};
 use crate::particles::ParticleSet;
 use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
@@ -51,9 +51,6 @@ impl Kernel for Xpic {
         *v = v_new;
     }
 }
-
-/// Particles per group of the eight-lane move.
-const OCTET: usize = 8;
 
 /// Moves every particle with kernel `K` from nodal velocity `vel` and acceleration `acc`;
 /// `alpha_p[m]` is the particle-damping coefficient of material m's particles.

@@ -117,6 +117,12 @@ impl Mask8 {
         self.0 == u8::MAX
     }
 
+    /// The lowest lane that is not set, if any.
+    #[inline(always)]
+    pub fn first_clear(self) -> Option<usize> {
+        (!self.all()).then(|| (!self.0).trailing_zeros() as usize)
+    }
+
     /// The lanes' bits spread to the low bit of eight nibbles (lane i to bit 4i), for packing
     /// the per-lane masks of several candidates into one nibble per lane.
     #[inline(always)]
@@ -133,6 +139,50 @@ pub(crate) use imp::F64x8;
 /// Particles per group where a pass updates particles in [`F64x8`] lanes, particle k of the
 /// group in lane k (the strain passes' Type 1 update, the 2D particle move).
 pub(crate) const OCTET: usize = 8;
+
+// Rows and lanes: an octet's particles keep their values as rows (a stress, a velocity), the
+// eight-lane passes compute on lanes (one entry of all eight rows).
+
+/// Entries `at .. at + 4` of eight rows as four vectors, entry by entry (particle k in lane k).
+#[inline(always)]
+pub(crate) fn quad_lanes<R: AsRef<[f64]>>(rows: &[R; OCTET], at: usize) -> [F64x8; 4] {
+    F64x8::from_quads(|k| {
+        *rows[k].as_ref()[at..]
+            .first_chunk()
+            .expect("four entries from `at`")
+    })
+}
+
+/// Entry `at` of eight rows in lanes.
+#[inline(always)]
+pub(crate) fn entry_lanes<R: AsRef<[f64]>>(rows: &[R; OCTET], at: usize) -> F64x8 {
+    F64x8::from_fn(|k| rows[k].as_ref()[at])
+}
+
+/// The inverse of [`quad_lanes`]: lane k of `entries` into entries `at .. at + 4` of row k.
+#[inline(always)]
+pub(crate) fn store_quad<R: AsMut<[f64]>>(rows: &mut [R; OCTET], at: usize, entries: &[F64x8; 4]) {
+    F64x8::to_quads(entries, |k, quad| {
+        rows[k].as_mut()[at..at + 4].copy_from_slice(&quad)
+    });
+}
+
+/// The inverse of [`entry_lanes`].
+#[inline(always)]
+pub(crate) fn store_entry<R: AsMut<[f64]>>(rows: &mut [R; OCTET], at: usize, entry: F64x8) {
+    for (row, value) in rows.iter_mut().zip(entry.to_array()) {
+        row.as_mut()[at] = value;
+    }
+}
+
+/// Lane k set when lane k of every entry is finite.
+#[inline(always)]
+pub(crate) fn finite_lanes(entries: &[F64x8]) -> Mask8 {
+    let infinity = F64x8::splat(f64::INFINITY);
+    entries
+        .iter()
+        .fold(Mask8(u8::MAX), |m, s| m & s.abs().lt(infinity))
+}
 
 pub(crate) use quad::{F64x4, LineVectors};
 

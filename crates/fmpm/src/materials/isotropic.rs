@@ -14,7 +14,7 @@
 //! dσ_rr = C11Δu_rr + C12(Δu_zz + Δu_θθ), …, σ_θθ += C12(Δu_rr + Δu_zz) + C11Δu_θθ, with no
 //! rotation term on θθ (`nairnmpm-behaviour-cpdi-axisym-tartan.md` §3.4).
 
-use super::{advance_def_grad, flatten, PointState};
+use super::{advance_def_grad, flatten, mat_mul, PointState};
 use crate::error::ModelError;
 use crate::lanes::Lanes;
 use crate::model::{Analysis, LinearElastic};
@@ -146,17 +146,12 @@ impl IsotropicElastic {
     ) {
         debug_assert!(self.analysis.is_3d());
         let old = *s;
-        let one = L::splat(1.0);
-        let a: [[L; 3]; 3] = std::array::from_fn(|i| {
-            std::array::from_fn(|k| if i == k { du[i][k] + one } else { du[i][k] })
-        });
-        let b = *f;
-        // (I + Δu)F entry by entry, summed as `advance_def_grad` sums each row's lanes.
-        for i in 0..3 {
-            for j in 0..3 {
-                f[3 * i + j] = (a[i][0] * b[j] + a[i][1] * b[3 + j]) + a[i][2] * b[6 + j];
-            }
+        let mut df = flatten(du);
+        for d in [0, 4, 8] {
+            df[d] = df[d] + L::splat(1.0);
         }
+        // `advance_def_grad` is `mat_mul` in four-lane rows for one particle, the same sums.
+        *f = mat_mul(&df, f);
         self.update_3d(du, s, work, &old);
     }
 

@@ -17,7 +17,7 @@ pub(crate) use isotropic::PlanarIncrement;
 pub use mooney::MooneyRivlinMaterial;
 
 use crate::error::ModelError;
-use crate::lanes::F64x4;
+use crate::lanes::{F64x4, Lanes};
 use crate::model::{Analysis, MaterialSpec};
 
 /// The state a constitutive update reads and writes, copied out of the particle arrays.
@@ -99,10 +99,11 @@ impl Material {
     }
 }
 
-/// Row-major 3×3 product a·b.
+/// Row-major 3×3 product a·b, on lanes ([`Lanes`]: one matrix, or eight at once with the
+/// one-matrix operations in each lane).
 #[inline(always)]
-pub(crate) fn mat_mul(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
-    let mut c = [0.0; 9];
+pub(crate) fn mat_mul<L: Lanes>(a: &[L; 9], b: &[L; 9]) -> [L; 9] {
+    let mut c = [L::splat(0.0); 9];
     for i in 0..3 {
         for j in 0..3 {
             c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
@@ -133,7 +134,7 @@ pub(crate) fn advance_def_grad(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
 
 /// Row-major form of a 3×3 array.
 #[inline(always)]
-pub(crate) fn flatten(m: &[[f64; 3]; 3]) -> [f64; 9] {
+pub(crate) fn flatten<T: Copy>(m: &[[T; 3]; 3]) -> [T; 9] {
     [
         m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
     ]

@@ -4,7 +4,10 @@
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::grid::NodalFields;
-use crate::lanes::{F64x4, F64x8, Lanes, LineVectors, OCTET};
+use crate::lanes::{
+    entry_lanes, finite_lanes, quad_lanes, store_entry, store_quad, F64x4, F64x8, Lanes,
+    LineVectors, Mask8, OCTET,
+};
 use crate::materials::{flatten, IsotropicElastic, Material, PlanarIncrement, PointState};
 use crate::particles::ParticleSet;
 use crate::shape::{with_window_width, Lines, ShapeBuffers};
@@ -327,8 +330,8 @@ impl<D: Dim> StrainPass<'_, D> {
                         TensorRunsMut::Full(stress, def_grad) => self
                             .update_solid_octet(elastic, &gradient, first, stress, def_grad, work),
                     };
-                    if finite != u8::MAX {
-                        failed(first + (!finite).trailing_zeros() as usize);
+                    if let Some(k) = finite.first_clear() {
+                        failed(first + k);
                     }
                     return;
                 }
@@ -380,7 +383,7 @@ impl<D: Dim> StrainPass<'_, D> {
     /// The strain update of the eight 2D particles from `first` on, which share the Type 1
     /// material `elastic`: their L_p one by one, then Δu = L_p dt_s and
     /// [`IsotropicElastic::update_planar_lanes`] once in [`F64x8`] lanes, particle k in lane
-    /// k (per particle the operations of the one-particle update, so the same bits). Bit k of
+    /// k (per particle the operations of the one-particle update, so the same bits). Lane k of
     /// the result is set when particle k's new stress is finite.
     #[inline(always)]
     fn update_planar_octet(
@@ -391,7 +394,7 @@ impl<D: Dim> StrainPass<'_, D> {
         stress: &mut [PlanarStress],
         def_grad: &mut [PlanarDefGrad],
         work: &mut [f64],
-    ) -> u8 {
+    ) -> Mask8 {
         // L_xx, L_xy, L_yx, L_yy, L_zz.
         let l = self.octet_gradients(gradient, first, |l| {
             [l[0][0], l[0][1], l[1][0], l[1][1], l[2][2]]
@@ -431,7 +434,7 @@ impl<D: Dim> StrainPass<'_, D> {
         stress: &mut [[f64; 6]],
         def_grad: &mut [[f64; 9]],
         work: &mut [f64],
-    ) -> u8 {
+    ) -> Mask8 {
         let l = self.octet_gradients(gradient, first, flatten);
         let dt = F64x8::splat(self.dt_s);
         let [l0, l1, l2, l3] = quad_lanes(&l, 0).map(|l| l * dt);
@@ -487,47 +490,6 @@ impl<D: Dim> StrainPass<'_, D> {
 
 /// What an octet's slices hold.
 const WHOLE: &str = "an octet holds eight particles";
-
-/// Entries `at .. at + 4` of eight rows as four vectors, entry by entry (particle k in lane k).
-#[inline(always)]
-fn quad_lanes<R: AsRef<[f64]>>(rows: &[R; OCTET], at: usize) -> [F64x8; 4] {
-    F64x8::from_quads(|k| {
-        *rows[k].as_ref()[at..]
-            .first_chunk()
-            .expect("four entries from `at`")
-    })
-}
-
-/// Entry `at` of eight rows in lanes.
-#[inline(always)]
-fn entry_lanes<R: AsRef<[f64]>>(rows: &[R; OCTET], at: usize) -> F64x8 {
-    F64x8::from_fn(|k| rows[k].as_ref()[at])
-}
-
-/// The inverse of [`quad_lanes`]: lane k of `entries` into entries `at .. at + 4` of row k.
-#[inline(always)]
-fn store_quad<R: AsMut<[f64]>>(rows: &mut [R; OCTET], at: usize, entries: &[F64x8; 4]) {
-    F64x8::to_quads(entries, |k, quad| {
-        rows[k].as_mut()[at..at + 4].copy_from_slice(&quad)
-    });
-}
-
-/// The inverse of [`entry_lanes`].
-#[inline(always)]
-fn store_entry<R: AsMut<[f64]>>(rows: &mut [R; OCTET], at: usize, entry: F64x8) {
-    for (row, value) in rows.iter_mut().zip(entry.to_array()) {
-        row.as_mut()[at] = value;
-    }
-}
-
-/// Bit k set when lane k of every entry is finite.
-#[inline(always)]
-fn finite_lanes(entries: &[F64x8]) -> u8 {
-    let infinity = F64x8::splat(f64::INFINITY);
-    entries
-        .iter()
-        .fold(u8::MAX, |m, s| m & s.abs().lt(infinity).0)
-}
 
 #[cfg(test)]
 mod tests {

@@ -2,7 +2,9 @@
 
 use crate::dim::Dim;
 use crate::error::RunError;
-use crate::lanes::{F64x4, F64x8, Lanes, LineVectors, OCTET};
+use crate::lanes::{
+    entry_lanes, finite_lanes, store_entry, F64x4, F64x8, Lanes, LineVectors, Mask8, OCTET,
+};
 use crate::particles::ParticleSet;
 use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
@@ -185,8 +187,8 @@ impl<D: Dim> MovePass<'_, D> {
                 let first = octet * OCTET;
                 if let (Ok(x), Ok(v)) = (x.try_into(), v.try_into()) {
                     let finite = self.move_octet::<K>(&gather, first, material, x, v);
-                    if finite != u8::MAX {
-                        failed(first + (!finite).trailing_zeros() as usize);
+                    if let Some(k) = finite.first_clear() {
+                        failed(first + k);
                     }
                     return;
                 }
@@ -242,7 +244,7 @@ impl<D: Dim> MovePass<'_, D> {
         (0..D::N).all(|k| x[k].is_finite() && v[k].is_finite())
     }
 
-    /// Moves the eight particles from `first` on: bit k of the result is set when particle
+    /// Moves the eight particles from `first` on: lane k of the result is set when particle
     /// k's new x and v are finite.
     #[inline(always)]
     fn move_octet<K: Kernel>(
@@ -252,26 +254,22 @@ impl<D: Dim> MovePass<'_, D> {
         material: &[u32],
         x: &mut [D::Vector; OCTET],
         v: &mut [D::Vector; OCTET],
-    ) -> u8 {
-        let mut sums = [(D::Vector::default(), D::Vector::default()); OCTET];
-        for (k, sum) in sums.iter_mut().enumerate() {
+    ) -> Mask8 {
+        let (mut sv, mut sa) = ([D::Vector::default(); OCTET], [D::Vector::default(); OCTET]);
+        for k in 0..OCTET {
             self.shapes.prefetch_ahead(first + k);
-            *sum = gather.at(first + k);
+            (sv[k], sa[k]) = gather.at(first + k);
         }
         let alpha_p = F64x8::from_fn(|k| self.alpha_p[material[first + k] as usize]);
         let (alpha_g, dt) = (F64x8::splat(self.alpha_g), F64x8::splat(self.clock.dt));
-        let infinity = F64x8::splat(f64::INFINITY);
-        let mut finite = u8::MAX;
+        let mut finite = Mask8(u8::MAX);
         for c in 0..D::N {
-            let sv = F64x8::from_fn(|k| sums[k].0[c]);
-            let sa = F64x8::from_fn(|k| sums[k].1[c]);
-            let (mut xc, mut vc) = (F64x8::from_fn(|k| x[k][c]), F64x8::from_fn(|k| v[k][c]));
-            K::apply(sv, sa, &mut xc, &mut vc, alpha_g, alpha_p, dt);
-            finite &= xc.abs().lt(infinity).0 & vc.abs().lt(infinity).0;
-            for (k, (xk, vk)) in xc.to_array().into_iter().zip(vc.to_array()).enumerate() {
-                x[k][c] = xk;
-                v[k][c] = vk;
-            }
+            let (svc, sac) = (entry_lanes(&sv, c), entry_lanes(&sa, c));
+            let (mut xc, mut vc) = (entry_lanes(x, c), entry_lanes(v, c));
+            K::apply(svc, sac, &mut xc, &mut vc, alpha_g, alpha_p, dt);
+            finite = finite & finite_lanes(&[xc, vc]);
+            store_entry(x, c, xc);
+            store_entry(v, c, vc);
         }
         finite
     }

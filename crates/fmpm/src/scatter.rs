@@ -238,6 +238,15 @@ impl ScatterPlan {
         });
     }
 
+    /// Calls `visit_tile` with the particles of every tile, in the order
+    /// [`for_each`](Self::for_each) visits them: colours in turn, the tiles of a colour in
+    /// parallel. Each particle is in exactly one tile, so a pass may also write to the
+    /// particles of the list it is given.
+    #[inline(always)]
+    pub fn for_each_tile(&self, visit_tile: impl Fn(&[u32]) + Sync) {
+        self.visit_tiles(visit_tile);
+    }
+
     /// Calls `visit_tile` with the particles of every tile: colours in turn, the tiles of a
     /// colour in parallel.
     #[inline(always)]

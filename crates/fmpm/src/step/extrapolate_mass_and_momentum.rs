@@ -117,7 +117,7 @@ fn scatter_momentum<D: Dim>(
     };
     if let Some(lines) = shapes.lines().filter(|_| !affine) {
         with_window_width!(lines.width(), W => plan.for_each_prefetching(ahead, |p| {
-            scatter_on_lines::<D, W>(&lines, p, m[p], &v[p], &mass, &momentum, with_mass.then_some(&active))
+            scatter_on_lines::<D, W>(&lines, p, m[p], &v[p], &momentum, with_mass.then_some((&mass, &active)))
         }));
         return;
     }
@@ -171,16 +171,16 @@ fn scatter_momentum<D: Dim>(
 /// per vector operation. S_ip = s_k s_yz as [`ShapeBuffers::visit`] forms it, so the sums are
 /// bit for bit those of the per-node form. Must run inside [`ScatterPlan::for_each`].
 #[inline(always)]
-fn scatter_on_lines<D: Dim, const W: usize>(
+pub(crate) fn scatter_on_lines<D: Dim, const W: usize>(
     lines: &Lines<'_, D>,
     p: usize,
     m_p: f64,
     v_p: &D::Vector,
-    mass: &Disjoint<'_, f64>,
     momentum: &Disjoint<'_, D::Vector>,
-    active: Option<&Disjoint<'_, bool>>,
+    mass_and_active: Option<(&Disjoint<'_, f64>, &Disjoint<'_, bool>)>,
 ) {
-    let (mass, momentum, active) = (mass.local(), momentum.local(), active.map(|a| a.local()));
+    let momentum = momentum.local();
+    let mass_and_active = mass_and_active.map(|(m, a)| (m.local(), a.local()));
     let (s, _) = lines.x_row(p);
     for line in lines.of(p) {
         // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
@@ -192,7 +192,7 @@ fn scatter_on_lines<D: Dim, const W: usize>(
             axpy::<D>(&mut p_new[k], w[k], v_p);
         }
         *p_line = p_new;
-        if let Some(active) = &active {
+        if let Some((mass, active)) = &mass_and_active {
             // SAFETY: as above.
             let m_line = unsafe { mass.get_line::<W>(line.first) };
             let mut m_new = *m_line;

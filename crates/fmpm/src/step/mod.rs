@@ -36,6 +36,9 @@ mod update_strains_last;
 
 pub use extrapolate_grid_forces::extrapolate_grid_forces;
 pub use extrapolate_mass_and_momentum::extrapolate_mass_and_momentum;
+#[cfg(test)]
+pub(crate) use extrapolate_mass_and_momentum::reextrapolate_momentum;
+pub(crate) use extrapolate_mass_and_momentum::scatter_on_lines;
 pub use initialize::initialize;
 pub use post_extrapolation::post_extrapolation;
 pub use post_force_extrapolation::{post_force_extrapolation, NodalTravel};
@@ -49,7 +52,7 @@ pub use update_strains_last::update_strains_last;
 use crate::dim::Dim;
 use crate::error::RunError;
 use crate::simulation::{Simulation, StageTimers};
-use crate::update::consistent_mass_for_step;
+use crate::update::{consistent_mass_for_step, moves_reextrapolate};
 use std::time::Instant;
 
 /// Times `f` under the stage `name`.
@@ -120,12 +123,37 @@ pub fn step<D: Dim>(sim: &mut Simulation<D>) -> Result<(), RunError> {
     }
     let c = *clock;
     timed(t, "Update Momenta", || update_momenta(nodes, bcs, *u, &c));
+    // Under USAVG+ and USL+ the particle update's pass may also re-extrapolate the new
+    // momenta, the first part of Update Strains Last (`moves_reextrapolate`).
+    let reextrapolated = moves_reextrapolate(pts, shapes, m.strain_update);
     timed(t, "Update Particles", || {
-        update_particles(pts, shapes, scatter, nodes, scratch, bcs, damping, *u, &c)
+        update_particles(
+            pts,
+            shapes,
+            scatter,
+            nodes,
+            scratch,
+            bcs,
+            damping,
+            *u,
+            &c,
+            reextrapolated,
+        )
     })?;
     timed(t, "Update Strains Last", || {
         update_strains_last(
-            pts, shapes, scatter, grid, nodes, scratch, mats, bcs, m, *u, &c,
+            pts,
+            shapes,
+            scatter,
+            grid,
+            nodes,
+            scratch,
+            mats,
+            bcs,
+            m,
+            *u,
+            &c,
+            reextrapolated,
         )
     })?;
     timed(t, "Run Custom Tasks", || {

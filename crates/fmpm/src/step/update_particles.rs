@@ -1,6 +1,9 @@
 //! "Update Particles": the particle velocity and position update of the step's method (FLIP,
 //! FMPM(k) or XPIC(k)), with grid and particle damping. See [`crate::update`] for the
 //! formulas; FLIP is Sulsky, Zhou & Schreyer, Comput. Phys. Commun. 87, 236–252 (1995).
+//!
+//! Under USAVG+ and USL+ in 2D (separable windows, no velocity-gradient tracking) the pass also
+//! re-extrapolates the new momenta for "Update Strains Last" as it moves the particles.
 
 use super::strain_update::velocity_gradient;
 use crate::bcs::GridBcs;
@@ -13,22 +16,26 @@ use crate::particles::ParticleSet;
 use crate::scatter::ScatterPlan;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, NodalScratch};
-use crate::update::{full_mass_loop, move_particles, Flip, Fmpm, Xpic};
+use crate::update::{full_mass_loop, move_particles, Flip, Fmpm, Reextrapolation, Xpic};
 use rayon::prelude::*;
 
-/// Moves particles and updates their velocities.
+/// Moves particles and updates their velocities. With `reextrapolate` (USAVG+ and USL+ on 2D
+/// separable windows without velocity-gradient tracking, as `update::moves_reextrapolate`
+/// decides) the same pass replaces the grid momenta with the moved particles'
+/// Σ_p S_ip m_p V_p^{n+1}, the re-extrapolation that [`super::update_strains_last`] then skips.
 #[doc(alias = "UpdateParticlesTask")]
 #[allow(clippy::too_many_arguments)]
 pub fn update_particles<D: Dim>(
     particles: &mut ParticleSet<D>,
     shapes: &ShapeBuffers<D>,
     plan: &ScatterPlan,
-    nodes: &NodalFields<D>,
+    nodes: &mut NodalFields<D>,
     scratch: &mut NodalScratch<D>,
     bcs: &mut GridBcs,
     damping: &mut DampingState,
     update: ParticleUpdate,
     clock: &Clock,
+    reextrapolate: bool,
 ) -> Result<(), RunError> {
     let order = update.order();
     if order > 1 {
@@ -82,17 +89,21 @@ pub fn update_particles<D: Dim>(
     if !particles.velocity_gradient.is_empty() {
         track_velocity_gradient(particles, shapes, v);
     }
-    match update {
-        ParticleUpdate::Flip => {
-            move_particles::<D, Flip>(particles, shapes, v, a, alpha_g, alpha_p, clock)
+    let sink = reextrapolate.then(|| {
+        // The momenta p⁺ have served (v⁺ and the loop's seed are formed above).
+        let zero = D::Vector::default();
+        nodes.active_runs.fill(&mut nodes.momentum, zero);
+        Reextrapolation {
+            plan,
+            momentum: &mut nodes.momentum,
         }
-        ParticleUpdate::Fmpm { .. } => {
-            move_particles::<D, Fmpm>(particles, shapes, v, a, alpha_g, alpha_p, clock)
-        }
-        ParticleUpdate::Xpic { .. } => {
-            move_particles::<D, Xpic>(particles, shapes, v, a, alpha_g, alpha_p, clock)
-        }
-    }
+    });
+    let run = match update {
+        ParticleUpdate::Flip => move_particles::<D, Flip>,
+        ParticleUpdate::Fmpm { .. } => move_particles::<D, Fmpm>,
+        ParticleUpdate::Xpic { .. } => move_particles::<D, Xpic>,
+    };
+    run(particles, shapes, v, a, alpha_g, alpha_p, clock, sink)
 }
 
 /// L_p = Σ_i v_i ⊗ G_ip from the grid velocity of the particle update (v⁺, or v⁺(k) on FMPM

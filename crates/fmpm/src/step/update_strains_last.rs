@@ -4,6 +4,10 @@
 //! the nodal masses and the active nodes, impose the velocity BCs on them and (on FMPM(k>1)
 //! steps) run the loop; "−" methods use the updated lumped velocity p⁺/m, or on FMPM(k>1) steps
 //! reuse v⁺(k) from the particle update (`fmpm-algorithm-notes.md` §12.3).
+//!
+//! In 2D on separable windows without velocity-gradient tracking the re-extrapolation is summed
+//! by the particle update's own pass, as each particle moves (the same sums in the same order:
+//! it saves a pass over the shape functions); this stage then starts from the BCs.
 
 use super::extrapolate_mass_and_momentum::reextrapolate_momentum;
 use super::strain_update::{lumped_velocity, StrainPass};
@@ -19,7 +23,9 @@ use crate::scatter::ScatterPlan;
 use crate::shape::ShapeBuffers;
 use crate::simulation::{Clock, Method, NodalScratch};
 
-/// Runs the last strain update when the method has one.
+/// Runs the last strain update when the method has one. `reextrapolated`: the particle
+/// update's pass has already replaced the grid momenta with the moved particles' (see
+/// [`super::update_particles`]).
 #[doc(alias = "UpdateStrainsLastTask")]
 #[allow(clippy::too_many_arguments)]
 pub fn update_strains_last<D: Dim>(
@@ -34,6 +40,7 @@ pub fn update_strains_last<D: Dim>(
     method: &Method,
     update: ParticleUpdate,
     clock: &Clock,
+    reextrapolated: bool,
 ) -> Result<(), RunError> {
     let su = method.strain_update;
     let dt_s = match su {
@@ -43,7 +50,9 @@ pub fn update_strains_last<D: Dim>(
     };
     let fmpm_loop = matches!(update, ParticleUpdate::Fmpm { order } if order > 1);
     if su.reextrapolates() {
-        reextrapolate_momentum(particles, shapes, grid, plan, nodes);
+        if !reextrapolated {
+            reextrapolate_momentum(particles, shapes, grid, plan, nodes);
+        }
         bcs.impose_on_momentum(nodes);
         strain_pass_velocity(particles, shapes, plan, nodes, scratch, bcs, update);
     } else if !fmpm_loop {

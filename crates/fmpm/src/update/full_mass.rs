@@ -248,23 +248,30 @@ pub(crate) mod tests {
     /// A block filling a small grid (windows reach the edge nodes), with a non-uniform velocity
     /// field and, `with_bc`, a face clamped at x = 0, after the mass extrapolation.
     pub(crate) fn block<D: Dim>(shape: ShapeFunction, with_bc: bool) -> Simulation<D> {
-        let axis = |hi: f64| AxisSpec::with_cell_size(0.0, hi, 1.0);
+        let size = if D::N == 2 { [6, 4, 1] } else { [5, 4, 3] };
+        block_of(shape, with_bc, size)
+    }
+
+    /// [`block`] of `cells` (unit cells; the third ignored in 2D).
+    pub(crate) fn block_of<D: Dim>(
+        shape: ShapeFunction,
+        with_bc: bool,
+        cells: [usize; 3],
+    ) -> Simulation<D> {
+        let axis = |hi: usize| AxisSpec::with_cell_size(0.0, hi as f64, 1.0);
+        let [nx, ny, nz] = cells;
         let (analysis, axes, geometry) = if D::N == 2 {
             let body = Geometry::Rect {
                 min: [0.0, 0.0],
-                max: [6.0, 4.0],
+                max: [nx as f64, ny as f64],
             };
-            (Analysis::PlaneStrain, vec![axis(6.0), axis(4.0)], body)
+            (Analysis::PlaneStrain, vec![axis(nx), axis(ny)], body)
         } else {
             let body = Geometry::Box {
                 min: [0.0; 3],
-                max: [5.0, 4.0, 3.0],
+                max: [nx as f64, ny as f64, nz as f64],
             };
-            (
-                Analysis::ThreeD,
-                vec![axis(5.0), axis(4.0), axis(3.0)],
-                body,
-            )
+            (Analysis::ThreeD, vec![axis(nx), axis(ny), axis(nz)], body)
         };
         let mut m = Model::new(analysis, GridSpec::regular(axes, 1.0));
         m.materials.push(MaterialSpec::LinearElastic(LinearElastic {
@@ -293,13 +300,13 @@ pub(crate) mod tests {
         let face = if D::N == 2 {
             Geometry::Line {
                 p1: [0.0, -1.0],
-                p2: [0.0, 5.0],
+                p2: [0.0, ny as f64 + 1.0],
                 tolerance: 0.1,
             }
         } else {
             Geometry::Box {
                 min: [-0.1, -1.0, -1.0],
-                max: [0.1, 5.0, 5.0],
+                max: [0.1, ny as f64 + 1.0, nz as f64 + 1.0],
             }
         };
         for dir in [BcDirection::X, BcDirection::Y]

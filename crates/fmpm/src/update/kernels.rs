@@ -5,9 +5,12 @@ use crate::error::RunError;
 use crate::lanes::{
     entry_lanes, finite_lanes, store_entry, F64x4, F64x8, Lanes, LineVectors, Mask8, OCTET,
 };
+use crate::model::StrainUpdate;
 use crate::particles::ParticleSet;
+use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
+use crate::step::scatter_on_lines;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -63,6 +66,9 @@ impl Kernel for Xpic {
 /// the particles go eight at a time: their sums one by one, then the kernel once in
 /// [`F64x8`] lanes per component, which gives each particle the one-particle result bit for
 /// bit.
+///
+/// With `reextrapolation` (where [`moves_reextrapolate`]) the pass also scatters each moved
+/// particle's new momentum to the grid ([`Reextrapolation`]).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn move_particles<D: Dim, K: Kernel>(
     particles: &mut ParticleSet<D>,
@@ -72,6 +78,7 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
     alpha_g: f64,
     alpha_p: &[f64],
     clock: &Clock,
+    reextrapolation: Option<Reextrapolation<'_, D>>,
 ) -> Result<(), RunError> {
     let pass = MovePass {
         shapes,
@@ -79,13 +86,53 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
         alpha_p,
         clock,
     };
-    match (shapes.lines(), D::as_3d(vel).zip(D::as_3d(acc))) {
-        (Some(lines), Some((vel, acc))) => pass.run::<K>(particles, OnLines3d { lines, vel, acc }),
-        (Some(lines), None) => with_window_width!(lines.width(), W => {
+    match (
+        shapes.lines(),
+        D::as_3d(vel).zip(D::as_3d(acc)),
+        reextrapolation,
+    ) {
+        (Some(lines), None, Some(sink)) => with_window_width!(lines.width(), W => {
+            pass.run_reextrapolating::<K, W>(particles, OnLines::<D, W> { lines, vel, acc }, sink)
+        }),
+        (_, _, Some(_)) => {
+            unreachable!("the move re-extrapolates only where moves_reextrapolate")
+        }
+        (Some(lines), Some((vel, acc)), None) => {
+            pass.run::<K>(particles, OnLines3d { lines, vel, acc })
+        }
+        (Some(lines), None, None) => with_window_width!(lines.width(), W => {
             pass.run::<K>(particles, OnLines::<D, W> { lines, vel, acc })
         }),
-        (None, _) => pass.run::<K>(particles, ByNode { shapes, vel, acc }),
+        (None, _, None) => pass.run::<K>(particles, ByNode { shapes, vel, acc }),
     }
+}
+
+/// True when the particle update's pass also re-extrapolates the new momenta (the first part
+/// of "Update Strains Last" under USAVG+ and USL+): 2D separable windows, no velocity-gradient
+/// tracking (whose affine re-extrapolation needs the gradient the update forms).
+///
+/// The re-extrapolation reads a particle's shape rows, mass and new velocity, all of which the
+/// move has just read or written; done in the same visit it saves a pass over the shape
+/// buffers. The sums run in the scatter plan's order as in the separate pass, so the grid
+/// momenta are the same bits.
+pub(crate) fn moves_reextrapolate<D: Dim>(
+    particles: &ParticleSet<D>,
+    shapes: &ShapeBuffers<D>,
+    strain_update: StrainUpdate,
+) -> bool {
+    D::N == 2
+        && strain_update.reextrapolates()
+        && shapes.lines().is_some()
+        && particles.velocity_gradient.is_empty()
+}
+
+/// Where [`move_particles`] sums the moved particles' momenta: p_i = Σ_p S_ip m_p V_p^{n+1}
+/// over `plan`, into `momentum` (zero on the active nodes on entry).
+pub(crate) struct Reextrapolation<'a, D: Dim> {
+    /// The step's scatter plan: the pass visits the particles in its order.
+    pub plan: &'a ScatterPlan,
+    /// The grid momenta.
+    pub momentum: &'a mut [D::Vector],
 }
 
 /// (Sv, Sa) at particle p, in one monomorphic form per buffer layout (and window width): a
@@ -199,6 +246,67 @@ impl<D: Dim> MovePass<'_, D> {
                     }
                 }
             });
+        self.outcome(first_bad)
+    }
+
+    /// [`run`](Self::run) in 2D in the scatter plan's order, each particle's new momentum
+    /// scattered as it moves: eight particles at a time where the plan lists eight
+    /// consecutive ones (as [`run`](Self::run) moves them), one by one elsewhere. Each
+    /// particle's scatter follows its move, in plan order, so every node receives the sums of
+    /// `reextrapolate_momentum` in its order.
+    fn run_reextrapolating<K: Kernel, const W: usize>(
+        &self,
+        particles: &mut ParticleSet<D>,
+        gather: OnLines<'_, D, W>,
+        sink: Reextrapolation<'_, D>,
+    ) -> Result<(), RunError> {
+        let (material, mass, lines) = (&particles.material, &particles.mass, gather.lines);
+        let first_bad = AtomicUsize::new(usize::MAX);
+        let failed = |p: usize| {
+            first_bad.fetch_min(p, Ordering::Relaxed);
+        };
+        let position = Disjoint::new(&mut particles.position);
+        let velocity = Disjoint::new(&mut particles.velocity);
+        let momentum = Disjoint::new(sink.momentum);
+        let scatter = |p: usize, v_p: &D::Vector| {
+            scatter_on_lines::<D, W>(&lines, p, mass[p], v_p, &momentum, None);
+        };
+        sink.plan.for_each_tile(|list| {
+            let (position, velocity) = (position.local(), velocity.local());
+            let mut k = 0;
+            while k < list.len() {
+                let first = list[k] as usize;
+                let octet = list
+                    .get(k + OCTET - 1)
+                    .is_some_and(|&last| last as usize == first + OCTET - 1);
+                if octet {
+                    // SAFETY: each particle is in one tile and listed once, so no other visit
+                    // touches particles first .. first + 8; they are in bounds.
+                    let (x, v) = unsafe {
+                        (
+                            position.get_line::<OCTET>(first),
+                            velocity.get_line::<OCTET>(first),
+                        )
+                    };
+                    let finite = self.move_octet::<K>(&gather, first, material, x, v);
+                    if let Some(j) = finite.first_clear() {
+                        failed(first + j);
+                    }
+                    for (j, v_p) in v.iter().enumerate() {
+                        scatter(first + j, v_p);
+                    }
+                    k += OCTET;
+                } else {
+                    // SAFETY: as above, for particle `first`.
+                    let (x, v) = unsafe { (position.get(first), velocity.get(first)) };
+                    if !self.move_one::<K>(&gather, first, material[first], x, v) {
+                        failed(first);
+                    }
+                    scatter(first, v);
+                    k += 1;
+                }
+            }
+        });
         self.outcome(first_bad)
     }
 
@@ -456,7 +564,8 @@ mod tests {
             pts.velocity[p][1] = f64::NAN;
         }
         let mut reference = pts.clone();
-        let result = move_particles::<D2, K>(&mut pts, &shapes, &vel, &acc, 0.2, &alpha_p, &clock);
+        let result =
+            move_particles::<D2, K>(&mut pts, &shapes, &vel, &acc, 0.2, &alpha_p, &clock, None);
         for p in 0..count {
             let (sv, sa) = gather_by_node(&shapes, p, &vel, &acc);
             let r = &mut reference;
@@ -483,6 +592,91 @@ mod tests {
         check_octet_move::<Flip>(&[]);
         check_octet_move::<Fmpm>(&[]);
         check_octet_move::<Xpic>(&[]);
+    }
+
+    /// The move that re-extrapolates as it goes gives the particles and the grid momenta of
+    /// the move followed by `reextrapolate_momentum`, bit for bit, for each kernel, and
+    /// reports the same lowest non-finite particle. The block's tiles list runs of
+    /// consecutive particles whose lengths are no multiples of eight, so both the octets and
+    /// the one-by-one path run.
+    fn check_reextrapolating_move<K: Kernel>(bad: &[usize]) {
+        let mut sim = crate::update::full_mass_tests::block_of::<D2>(
+            ShapeFunction::UGimp,
+            false,
+            [40, 13, 1],
+        );
+        let n = sim.grid.node_count();
+        let vel: Vec<[f64; 2]> = (0..n).map(|i| sim.nodes.velocity(i)).collect();
+        let acc: Vec<[f64; 2]> = (0..n)
+            .map(|i| [((i * 7) % 11) as f64 - 5.0, ((i * 3) % 5) as f64])
+            .collect();
+        for &p in bad {
+            sim.particles.velocity[p][0] = f64::NAN;
+        }
+        assert!(moves_reextrapolate(
+            &sim.particles,
+            &sim.shapes,
+            StrainUpdate::UsavgPlus
+        ));
+        let (alpha_p, clock) = ([0.0, 0.37], sim.clock);
+        let mut separate = sim.clone();
+        let s = &mut separate;
+        let separate_result = move_particles::<D2, K>(
+            &mut s.particles,
+            &s.shapes,
+            &vel,
+            &acc,
+            0.2,
+            &alpha_p,
+            &clock,
+            None,
+        );
+        crate::step::reextrapolate_momentum(
+            &s.particles,
+            &s.shapes,
+            &s.grid,
+            &s.scatter,
+            &mut s.nodes,
+        );
+        let fused = &mut sim;
+        let runs = &fused.nodes.active_runs;
+        runs.fill(&mut fused.nodes.momentum, [0.0; 2]);
+        let sink = Reextrapolation {
+            plan: &fused.scatter,
+            momentum: &mut fused.nodes.momentum,
+        };
+        let fused_result = move_particles::<D2, K>(
+            &mut fused.particles,
+            &fused.shapes,
+            &vel,
+            &acc,
+            0.2,
+            &alpha_p,
+            &clock,
+            Some(sink),
+        );
+        let bits =
+            |v: &[[f64; 2]]| -> Vec<u64> { v.iter().flatten().map(|x| x.to_bits()).collect() };
+        let (a, b) = (&separate.particles, &fused.particles);
+        assert_eq!(bits(&a.position), bits(&b.position));
+        assert_eq!(bits(&a.velocity), bits(&b.velocity));
+        assert_eq!(bits(&separate.nodes.momentum), bits(&fused.nodes.momentum));
+        let first_bad = |r: Result<(), RunError>| match r {
+            Ok(()) => None,
+            Err(RunError::NonFinite { particle, .. }) => Some(particle - 1),
+            Err(other) => panic!("{other:?}"),
+        };
+        let expected = bad.iter().min().copied();
+        assert_eq!(first_bad(separate_result), expected);
+        assert_eq!(first_bad(fused_result), expected);
+    }
+
+    #[test]
+    fn the_move_that_reextrapolates_gives_the_separate_passes_bit_for_bit() {
+        check_reextrapolating_move::<Flip>(&[]);
+        check_reextrapolating_move::<Fmpm>(&[]);
+        check_reextrapolating_move::<Xpic>(&[]);
+        check_reextrapolating_move::<Flip>(&[901, 17, 600]);
     }
 
     #[test]

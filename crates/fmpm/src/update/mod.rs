@@ -41,4 +41,4 @@ pub(crate) use consistent_mass::{
 pub(crate) use full_mass::full_mass_loop;
 #[cfg(test)]
 pub(crate) use full_mass::tests as full_mass_tests;
-pub(crate) use kernels::{move_particles, Flip, Fmpm, Xpic};
+pub(crate) use kernels::{move_particles, moves_reextrapolate, Flip, Fmpm, Reextrapolation, Xpic};

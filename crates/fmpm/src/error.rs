@@ -1,5 +1,7 @@
 //! Errors: [`ModelError`] before the first step, [`RunError`] during the run.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 /// The model cannot be turned into a simulation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
@@ -96,4 +98,32 @@ pub enum RunError {
     /// An archive could not be written.
     #[error("archive: {0}")]
     Archive(String),
+}
+
+/// The lowest-numbered particle that a parallel pass flags (a non-finite result, a domain off
+/// the grid): the same particle whatever the thread count or the order of the visits, so the
+/// error a run stops with does not depend on them.
+#[derive(Debug)]
+pub(crate) struct LowestParticle(AtomicUsize);
+
+impl Default for LowestParticle {
+    fn default() -> Self {
+        LowestParticle(AtomicUsize::new(usize::MAX))
+    }
+}
+
+impl LowestParticle {
+    /// Flags particle `p`.
+    #[inline(always)]
+    pub fn flag(&self, p: usize) {
+        self.0.fetch_min(p, Ordering::Relaxed);
+    }
+
+    /// The lowest particle flagged, if any.
+    pub fn lowest(self) -> Option<usize> {
+        match self.0.into_inner() {
+            usize::MAX => None,
+            p => Some(p),
+        }
+    }
 }

@@ -213,7 +213,7 @@ impl ScatterPlan {
     /// order (a node's sums are the same either way): there, the four colour barriers per
     /// scatter cost more than the parallel work saves.
     pub fn for_each(&self, visit: impl Fn(usize) + Sync) {
-        self.visit_tiles(|list| list.iter().for_each(|&p| visit(p as usize)));
+        self.for_each_tile(|list| list.iter().for_each(|&p| visit(p as usize)));
     }
 
     /// [`for_each`](Self::for_each), calling `prefetch(q)` [`PREFETCH_AHEAD`] visits before
@@ -228,7 +228,7 @@ impl ScatterPlan {
         if ahead == 0 {
             return self.for_each(visit);
         }
-        self.visit_tiles(|list| {
+        self.for_each_tile(|list| {
             for (k, &p) in list.iter().enumerate() {
                 if let Some(&q) = list.get(k + ahead) {
                     prefetch(q as usize);
@@ -244,13 +244,6 @@ impl ScatterPlan {
     /// particles of the list it is given.
     #[inline(always)]
     pub fn for_each_tile(&self, visit_tile: impl Fn(&[u32]) + Sync) {
-        self.visit_tiles(visit_tile);
-    }
-
-    /// Calls `visit_tile` with the particles of every tile: colours in turn, the tiles of a
-    /// colour in parallel.
-    #[inline(always)]
-    fn visit_tiles(&self, visit_tile: impl Fn(&[u32]) + Sync) {
         let tile =
             |&(start, end): &(u32, u32)| visit_tile(&self.order[start as usize..end as usize]);
         for tiles in &self.tiles {

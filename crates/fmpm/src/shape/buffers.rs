@@ -24,6 +24,7 @@ use super::{
     DomainLeftGrid, DomainNodeOutside, ParticleDomain, ShapeOptions, BATCH,
 };
 use crate::dim::Dim;
+use crate::error::LowestParticle;
 use crate::grid::RegularGrid;
 use crate::lanes::{F64x8, Lanes};
 use crate::model::ShapeFunction;
@@ -32,7 +33,6 @@ use crate::prefetch::prefetch;
 use crate::tensor_storage::StoredDefGrad;
 use rayon::prelude::*;
 use std::ops::Range;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// How many particles ahead the passes in particle order (the strain passes, the particle
 /// update) prefetch the shape functions ([`ShapeBuffers::prefetch_ahead`]). Those passes read
@@ -745,11 +745,11 @@ impl<D: Dim> Listed<D> {
         particles: &ParticleSet<D>,
     ) -> Result<(), DomainLeftGrid> {
         let stride = self.stride;
-        let first_outside = AtomicUsize::new(usize::MAX);
+        let first_outside = LowestParticle::default();
         let record = |p: usize, found: Result<usize, DomainNodeOutside>| match found {
             Ok(k) => k as u16,
             Err(DomainNodeOutside) => {
-                first_outside.fetch_min(p, Ordering::Relaxed);
+                first_outside.flag(p);
                 0
             }
         };
@@ -797,9 +797,9 @@ impl<D: Dim> Listed<D> {
                 },
             );
         }
-        match first_outside.into_inner() {
-            usize::MAX => Ok(()),
-            particle => Err(DomainLeftGrid { particle }),
+        match first_outside.lowest() {
+            None => Ok(()),
+            Some(particle) => Err(DomainLeftGrid { particle }),
         }
     }
 }

@@ -2,7 +2,7 @@
 //! L_p = Σ_i v_i ⊗ G_ip, Δu = L_p Δt_s, then the constitutive update of each particle.
 
 use crate::dim::Dim;
-use crate::error::RunError;
+use crate::error::{LowestParticle, RunError};
 use crate::grid::NodalFields;
 use crate::lanes::{
     entry_lanes, finite_lanes, quad_lanes, store_entry, store_quad, F64x4, F64x8, Lanes,
@@ -16,7 +16,6 @@ use crate::tensor_storage::{
     PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress, TensorRunsMut,
 };
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Sets `velocity` to p_i/m_i on the active nodes (zero where m_i = 0; zero already on the
 /// others).
@@ -250,10 +249,10 @@ impl<D: Dim> StrainPass<'_, D> {
     }
 
     /// The error for the lowest-numbered particle whose update failed, if any.
-    fn outcome(&self, first_bad: AtomicUsize) -> Result<(), RunError> {
-        match first_bad.into_inner() {
-            usize::MAX => Ok(()),
-            p => Err(RunError::NonFinite {
+    fn outcome(&self, first_bad: LowestParticle) -> Result<(), RunError> {
+        match first_bad.lowest() {
+            None => Ok(()),
+            Some(p) => Err(RunError::NonFinite {
                 particle: p + 1,
                 quantity: "stress",
                 step: self.clock.step,
@@ -305,10 +304,8 @@ impl<D: Dim> StrainPass<'_, D> {
             work_energy,
             ..
         } = particles;
-        let first_bad = AtomicUsize::new(usize::MAX);
-        let failed = |p: usize| {
-            first_bad.fetch_min(p, Ordering::Relaxed);
-        };
+        let first_bad = LowestParticle::default();
+        let failed = |p: usize| first_bad.flag(p);
         (
             stress.par_chunks_mut(OCTET),
             pressure.par_chunks_mut(OCTET),

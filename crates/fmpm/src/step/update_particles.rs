@@ -89,15 +89,8 @@ pub fn update_particles<D: Dim>(
     if !particles.velocity_gradient.is_empty() {
         track_velocity_gradient(particles, shapes, v);
     }
-    let sink = reextrapolate.then(|| {
-        // The momenta p⁺ have served (v⁺ and the loop's seed are formed above).
-        let zero = D::Vector::default();
-        nodes.active_runs.fill(&mut nodes.momentum, zero);
-        Reextrapolation {
-            plan,
-            momentum: &mut nodes.momentum,
-        }
-    });
+    // The momenta p⁺ have served: v⁺ and the loop's seed are formed above.
+    let sink = reextrapolate.then(|| Reextrapolation::new(plan, nodes));
     let run = match update {
         ParticleUpdate::Flip => move_particles::<D, Flip>,
         ParticleUpdate::Fmpm { .. } => move_particles::<D, Fmpm>,

@@ -1,7 +1,8 @@
 //! Per-particle velocity and position updates of each method, dispatched once per pass.
 
 use crate::dim::Dim;
-use crate::error::RunError;
+use crate::error::{LowestParticle, RunError};
+use crate::grid::NodalFields;
 use crate::lanes::{
     entry_lanes, finite_lanes, store_entry, F64x4, F64x8, Lanes, LineVectors, Mask8, OCTET,
 };
@@ -12,7 +13,6 @@ use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers};
 use crate::simulation::Clock;
 use crate::step::scatter_on_lines;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One method's particle move, given Sv = Σ S v and Sa = Σ S a at the particle, on lanes
 /// ([`Lanes`]): one particle's component, or the same component of eight particles at once
@@ -127,12 +127,25 @@ pub(crate) fn moves_reextrapolate<D: Dim>(
 }
 
 /// Where [`move_particles`] sums the moved particles' momenta: p_i = Σ_p S_ip m_p V_p^{n+1}
-/// over `plan`, into `momentum` (zero on the active nodes on entry).
+/// over `plan`, into the grid momenta.
 pub(crate) struct Reextrapolation<'a, D: Dim> {
     /// The step's scatter plan: the pass visits the particles in its order.
-    pub plan: &'a ScatterPlan,
-    /// The grid momenta.
-    pub momentum: &'a mut [D::Vector],
+    plan: &'a ScatterPlan,
+    /// The grid momenta, zero on the active nodes (the only nodes the sums reach).
+    momentum: &'a mut [D::Vector],
+}
+
+impl<'a, D: Dim> Reextrapolation<'a, D> {
+    /// Clears `nodes`' momenta (p⁺ must have served) to sum the moved particles' into them,
+    /// in `plan`'s order.
+    pub fn new(plan: &'a ScatterPlan, nodes: &'a mut NodalFields<D>) -> Self {
+        let zero = D::Vector::default();
+        nodes.active_runs.fill(&mut nodes.momentum, zero);
+        Reextrapolation {
+            plan,
+            momentum: &mut nodes.momentum,
+        }
+    }
 }
 
 /// (Sv, Sa) at particle p, in one monomorphic form per buffer layout (and window width): a
@@ -205,10 +218,8 @@ impl<D: Dim> MovePass<'_, D> {
     ) -> Result<(), RunError> {
         let material = &particles.material;
         // The lowest-numbered particle that went non-finite, whatever the thread count.
-        let first_bad = AtomicUsize::new(usize::MAX);
-        let failed = |p: usize| {
-            first_bad.fetch_min(p, Ordering::Relaxed);
-        };
+        let first_bad = LowestParticle::default();
+        let failed = |p: usize| first_bad.flag(p);
         if D::N == 3 {
             // In 3D the octets measured 10% slower: one particle at a time.
             particles
@@ -261,10 +272,8 @@ impl<D: Dim> MovePass<'_, D> {
         sink: Reextrapolation<'_, D>,
     ) -> Result<(), RunError> {
         let (material, mass, lines) = (&particles.material, &particles.mass, gather.lines);
-        let first_bad = AtomicUsize::new(usize::MAX);
-        let failed = |p: usize| {
-            first_bad.fetch_min(p, Ordering::Relaxed);
-        };
+        let first_bad = LowestParticle::default();
+        let failed = |p: usize| first_bad.flag(p);
         let position = Disjoint::new(&mut particles.position);
         let velocity = Disjoint::new(&mut particles.velocity);
         let momentum = Disjoint::new(sink.momentum);
@@ -311,11 +320,11 @@ impl<D: Dim> MovePass<'_, D> {
     }
 
     /// The error for the lowest-numbered particle whose move failed, if any.
-    fn outcome(&self, first_bad: AtomicUsize) -> Result<(), RunError> {
+    fn outcome(&self, first_bad: LowestParticle) -> Result<(), RunError> {
         let clock = self.clock;
-        match first_bad.into_inner() {
-            usize::MAX => Ok(()),
-            p => Err(RunError::NonFinite {
+        match first_bad.lowest() {
+            None => Ok(()),
+            Some(p) => Err(RunError::NonFinite {
                 particle: p + 1,
                 quantity: "position or velocity",
                 step: clock.step,
@@ -639,12 +648,7 @@ mod tests {
             &mut s.nodes,
         );
         let fused = &mut sim;
-        let runs = &fused.nodes.active_runs;
-        runs.fill(&mut fused.nodes.momentum, [0.0; 2]);
-        let sink = Reextrapolation {
-            plan: &fused.scatter,
-            momentum: &mut fused.nodes.momentum,
-        };
+        let sink = Reextrapolation::new(&fused.scatter, &mut fused.nodes);
         let fused_result = move_particles::<D2, K>(
             &mut fused.particles,
             &fused.shapes,

@@ -133,9 +133,11 @@ mod tests {
 
     #[test]
     fn a_material_value_replaces_the_whole_particle_coefficient() {
-        let mut spec = Damping::default();
-        spec.particle = 5.0;
-        spec.material_particle = vec![(1, 2.0)];
+        let spec = Damping {
+            particle: 5.0,
+            material_particle: vec![(1, 2.0)],
+            ..Damping::default()
+        };
         let mut d = DampingState::new(spec, 2);
         d.particle_feedback = 1.0;
         d.prepare_particle_alphas(0.0);

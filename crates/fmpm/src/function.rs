@@ -39,7 +39,9 @@ enum Slot {
 #[derive(Clone)]
 pub struct UserFunction {
     text: String,
-    expr: FlatEx<f64>,
+    /// Boxed: a flat expression keeps its operators inline (about 20 kB), which made every
+    /// model type holding a function (bodies, BC styles) that large.
+    expr: Box<FlatEx<f64>>,
     slots: Vec<Slot>,
 }
 
@@ -104,7 +106,7 @@ impl UserFunction {
         }
         Ok(UserFunction {
             text: cleaned.to_string(),
-            expr,
+            expr: Box::new(expr),
             slots,
         })
     }

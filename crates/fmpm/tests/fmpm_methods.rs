@@ -54,9 +54,9 @@ fn rect_body(
 fn momentum(sim: &Simulation<D2>) -> [f64; 2] {
     let p = &sim.particles;
     let mut out = [0.0; 2];
-    for k in 0..p.len() {
-        for a in 0..2 {
-            out[a] += p.mass[k] * p.velocity[k][a];
+    for (m, v) in p.mass.iter().zip(&p.velocity) {
+        for (total, v_a) in out.iter_mut().zip(v) {
+            *total += m * v_a;
         }
     }
     out

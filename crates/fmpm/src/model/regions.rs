@@ -4,6 +4,8 @@ use super::geometry::Region;
 use crate::function::UserFunction;
 
 /// A body or a hole, processed in input order.
+// A body is a few hundred bytes and a model holds a handful of regions: not worth a box.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum MaterialRegion {
     /// Fills slots with particles of one material.

@@ -92,8 +92,8 @@ pub fn particle_shape<D: Dim>(
             radial = shape.axis_weights(xi[0], ell[0]);
             let centre = grid.min[0] + (idx[0] as f64 + 0.5) * hr;
             let r_p = centre + 0.5 * xi[0] * hr;
-            for k in 0..radial.count {
-                hoop[k] = radial.s[k] / r_p;
+            for (h, s) in hoop.iter_mut().zip(&radial.s).take(radial.count) {
+                *h = s / r_p;
             }
         }
         _ => {
@@ -109,6 +109,8 @@ pub fn particle_shape<D: Dim>(
     }
     let base = grid.node_number(&idx) as isize;
     let mut k = 0;
+    // The indices run over the offsets, weights, derivatives and hoop factors together.
+    #[allow(clippy::needless_range_loop)]
     for iz in 0..axial.count {
         let oz = axial.offset[iz] * grid.node_stride[1] as isize;
         for ir in 0..radial.count {

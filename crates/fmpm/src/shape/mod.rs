@@ -465,6 +465,8 @@ pub(crate) fn interior_cells_batch<D: Dim>(
 ) -> Option<[u32; BATCH]> {
     let c = F64x8::splat;
     let mut number = c(0.0);
+    // Axis a of eight positions at once.
+    #[allow(clippy::needless_range_loop)]
     for a in 0..D::N {
         let x = F64x8::from_array(std::array::from_fn(|i| position[i][a]));
         if positive_x && a == 0 && !x.gt(c(0.0)).all() {

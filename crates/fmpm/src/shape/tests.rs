@@ -404,7 +404,7 @@ fn tartan_gimp_is_the_particle_average_of_hats_on_unequal_cells() {
 /// particle lies in an interior cell (and at x > 0 with `positive_x`).
 fn interior_cell<D: Dim>(g: &RegularGrid<D>, x: &D::Vector, positive_x: bool) -> Option<u32> {
     g.regular_cell_of(x)
-        .filter(|c| !g.is_edge_cell(c) && !(positive_x && x[0] <= 0.0))
+        .filter(|c| !(g.is_edge_cell(c) || (positive_x && x[0] <= 0.0)))
         .map(|c| g.cell_number(&c) as u32)
 }
 

@@ -78,6 +78,8 @@ pub fn extrapolate_grid_forces<D: Dim>(
                     // SAFETY: the scatter plan keeps concurrently visited particles
                     // node-disjoint.
                     let f = unsafe { force.get(n.node) };
+                    // f_a = S F_a + Σ_b σ_ab G_b, written with the tensor's indices.
+                    #[allow(clippy::needless_range_loop)]
                     for a in 0..D::N {
                         let mut fa = n.s * fp[a];
                         for b in 0..D::N {

@@ -57,7 +57,7 @@ pub fn reset_elements<D: Dim>(
     // its new cell): it then keeps its old cell and is handled below, in particle order.
     let relocate = |p: usize, cell: &mut u32| {
         let (x, half) = (&particles.position[p], &particles.half_size[p]);
-        match cell_of(x).filter(|c| !grid.is_edge_cell(c) && !(axisymmetric && x[0] <= 0.0)) {
+        match cell_of(x).filter(|c| !(grid.is_edge_cell(c) || (axisymmetric && x[0] <= 0.0))) {
             Some(c) => {
                 let new = grid.cell_number(&c) as u32;
                 if check_fit && new != *cell && !grid.particle_fits(&c, half) {

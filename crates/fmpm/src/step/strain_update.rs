@@ -116,6 +116,8 @@ fn velocity_gradient_listed<D: Dim>(
     let axisymmetric = shapes.is_axisymmetric();
     shapes.visit(p, |n| {
         let v = &velocity[n.node];
+        // L_ac += v_a G_c, written with the tensor's indices.
+        #[allow(clippy::needless_range_loop)]
         for a in 0..D::N {
             for c in 0..D::N {
                 l[a][c] += v[a] * n.g[c];

@@ -438,12 +438,13 @@ pub(crate) mod tests {
                 .max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))
                 .unwrap();
             a.swap(col, piv);
-            for r in 0..na {
+            let pivot_row = a[col].clone();
+            for (r, row) in a.iter_mut().enumerate() {
                 if r != col {
-                    let f = a[r][col] / a[col][col];
+                    let f = row[col] / pivot_row[col];
                     if f != 0.0 {
-                        for c in col..na + 2 {
-                            a[r][c] -= f * a[col][c];
+                        for (x, p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                            *x -= f * p;
                         }
                     }
                 }

@@ -10,23 +10,31 @@ use fmpm_output::stage_table;
 use crate::cli::BenchArgs;
 use crate::Failure;
 
-/// One benchmark result.
+/// The fastest run of one method on one thread count.
 struct Timing {
     method: String,
+    threads: usize,
     seconds_per_step: f64,
+    report: String,
 }
 
 /// Runs the benchmark.
 pub fn bench(args: &BenchArgs) -> Result<(), Failure> {
     let (model, sim) = crate::load(&args.input)?;
-    let threads = args.threads.map_or_else(
-        || crate::default_threads(sim.particle_count()),
-        |n| n as usize,
-    );
+    let mut thread_counts: Vec<usize> = Vec::new();
+    for &n in &args.threads {
+        if !thread_counts.contains(&(n as usize)) {
+            thread_counts.push(n as usize);
+        }
+    }
+    if thread_counts.is_empty() {
+        thread_counts.push(crate::default_threads(sim.particle_count()));
+    }
     drop(sim);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
+    let pools = thread_counts
+        .iter()
+        .map(|&n| rayon::ThreadPoolBuilder::new().num_threads(n).build())
+        .collect::<Result<Vec<_>, _>>()
         .map_err(|e| Failure::Run(anyhow!(e)))?;
     let models = args
         .method
@@ -40,58 +48,111 @@ pub fn bench(args: &BenchArgs) -> Result<(), Failure> {
         })
         .collect::<anyhow::Result<Vec<_>>>()
         .map_err(Failure::Input)?;
-    // Rounds run every method once, so that a machine whose speed drifts (shared VMs do, by
-    // tens of percent over minutes) biases no method against another.
-    let mut best: Vec<Option<(f64, String)>> = vec![None; models.len()];
+    // Rounds run every method on every thread count once, so that a machine whose speed
+    // drifts (shared VMs do, by tens of percent over minutes) biases no method and no thread
+    // count against another.
+    let mut best: Vec<Option<(f64, String)>> = vec![None; models.len() * pools.len()];
     for _ in 0..args.repeat {
-        for (m, best) in models.iter().zip(best.iter_mut()) {
-            let sim = AnySimulation::new(m).map_err(|e| Failure::Input(anyhow!(e)))?;
-            let run = match sim {
-                AnySimulation::D2(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
-                AnySimulation::D3(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
-            }
-            .map_err(Failure::Run)?;
-            if best.as_ref().is_none_or(|b| run.0 < b.0) {
-                *best = Some(run);
+        for (t, pool) in pools.iter().enumerate() {
+            for (m, model) in models.iter().enumerate() {
+                let sim = AnySimulation::new(model).map_err(|e| Failure::Input(anyhow!(e)))?;
+                let run = match sim {
+                    AnySimulation::D2(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
+                    AnySimulation::D3(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
+                }
+                .map_err(Failure::Run)?;
+                let best = &mut best[t * models.len() + m];
+                if best.as_ref().is_none_or(|b| run.0 < b.0) {
+                    *best = Some(run);
+                }
             }
         }
     }
-    let mut timings = Vec::new();
-    for (method, best) in args.method.iter().zip(best) {
+    let timings: Vec<Timing> = best
+        .into_iter()
+        .enumerate()
+        .map(|(k, best)| {
+            let (seconds_per_step, report) = best.expect("at least one run");
+            Timing {
+                method: args.method[k % models.len()].clone(),
+                threads: thread_counts[k / models.len()],
+                seconds_per_step,
+                report,
+            }
+        })
+        .collect();
+    for t in &timings {
         println!(
-            "\n== {} with {method}, {threads} thread(s), fastest of {} runs",
+            "\n== {} with {}, {} thread(s), fastest of {} runs",
             args.input.display(),
+            t.method,
+            t.threads,
             args.repeat
         );
-        let (t, report) = best.expect("at least one run");
-        print!("{report}");
-        timings.push(Timing {
-            method: method.clone(),
-            seconds_per_step: t,
-        });
+        print!("{}", t.report);
     }
-    if let Some(flip) = timings.iter().find(|t| t.method == "flip") {
-        println!("\ncost per step relative to FLIP:");
-        for t in &timings {
-            let ratio = t.seconds_per_step / flip.seconds_per_step;
-            let order = t
-                .method
-                .split(':')
-                .nth(1)
-                .and_then(|k| k.parse::<f64>().ok());
-            match order {
-                Some(k) if k > 1.0 => println!(
-                    "  {:<10} {:6.3}x  ({:+.1}% of a FLIP step per order above 1)",
-                    t.method,
-                    ratio,
-                    100.0 * (ratio - 1.0) / (k - 1.0)
-                ),
-                _ => println!("  {:<10} {:6.3}x", t.method, ratio),
-            }
-        }
+    for &threads in &thread_counts {
+        let of_count: Vec<&Timing> = timings.iter().filter(|t| t.threads == threads).collect();
+        print_cost_against_flip(&of_count, thread_counts.len() > 1);
+    }
+    if thread_counts.len() > 1 {
+        print_speed_ups(&timings, &thread_counts);
     }
     println!("peak resident memory of the process: {}", peak_memory());
     Ok(())
+}
+
+/// Each method's step against FLIP's on the same thread count, and for FMPM(k) and XPIC(k) the
+/// extra cost per order above 1 (the "each extra order" figure).
+fn print_cost_against_flip(timings: &[&Timing], name_threads: bool) {
+    let Some(flip) = timings.iter().find(|t| t.method == "flip") else {
+        return;
+    };
+    if name_threads {
+        println!(
+            "\ncost per step relative to FLIP, {} thread(s):",
+            flip.threads
+        );
+    } else {
+        println!("\ncost per step relative to FLIP:");
+    }
+    for t in timings {
+        let ratio = t.seconds_per_step / flip.seconds_per_step;
+        let order = t
+            .method
+            .split(':')
+            .nth(1)
+            .and_then(|k| k.parse::<f64>().ok());
+        match order {
+            Some(k) if k > 1.0 => println!(
+                "  {:<10} {:6.3}x  ({:+.1}% of a FLIP step per order above 1)",
+                t.method,
+                ratio,
+                100.0 * (ratio - 1.0) / (k - 1.0)
+            ),
+            _ => println!("  {:<10} {:6.3}x", t.method, ratio),
+        }
+    }
+}
+
+/// Each method's speed-up on every thread count over the first one given, from the same
+/// rounds.
+fn print_speed_ups(timings: &[Timing], thread_counts: &[usize]) {
+    let base = thread_counts[0];
+    println!("\nspeed-up over {base} thread(s), same rounds:");
+    for first in timings.iter().filter(|t| t.threads == base) {
+        for t in timings
+            .iter()
+            .filter(|t| t.method == first.method && t.threads != base)
+        {
+            println!(
+                "  {:<10} {} threads: {:.2}x",
+                t.method,
+                t.threads,
+                first.seconds_per_step / t.seconds_per_step
+            );
+        }
+    }
 }
 
 /// A PeriodicXPIC task running `method` ("flip", "fmpm:K", "xpic:K") on every step.

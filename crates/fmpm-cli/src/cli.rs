@@ -92,9 +92,10 @@ pub struct BenchArgs {
     /// Steps to time [default: the whole run].
     #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
-    /// Number of worker threads [default: all cores, at most one per 16,384 particles].
+    /// Number of worker threads [default: all cores, at most one per 16,384 particles]; repeat
+    /// to compare thread counts in the same rounds (the speed-up over the first is printed).
     #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
-    pub threads: Option<u32>,
+    pub threads: Vec<u32>,
     /// Particle-update method on every step, replacing the input's custom tasks: "input" (as
     /// the file says), "flip", "fmpm:K" or "xpic:K"; repeat to compare methods.
     #[arg(short, long, value_name = "METHOD", default_value = "input")]

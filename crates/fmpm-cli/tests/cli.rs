@@ -1,4 +1,4 @@
-//! `fmpm check` and `fmpm run` on a tiny block input (see `common/mod.rs`).
+//! `fmpm check`, `fmpm run` and `fmpm bench` on a tiny block input (see `common/mod.rs`).
 
 mod common;
 
@@ -231,4 +231,87 @@ fn a_failed_run_exits_1_and_keeps_readable_archives() {
     }
     let log = std::fs::read_to_string(out.join("run.log.txt")).unwrap();
     assert!(log.contains("Ended:            ERROR: "), "{log}");
+}
+
+/// The "µs per step" of each (method, threads) block of `fmpm bench`'s output.
+fn bench_steps(stdout: &str) -> std::collections::HashMap<(String, usize), f64> {
+    let mut steps = std::collections::HashMap::new();
+    let mut current = None;
+    for line in stdout.lines() {
+        if let Some(rest) = line.strip_prefix("== ") {
+            let (_, tail) = rest.rsplit_once(" with ").unwrap();
+            let (method, tail) = tail.split_once(", ").unwrap();
+            let threads = tail.split_once(' ').unwrap().0.parse().unwrap();
+            current = Some((method.to_string(), threads));
+        } else if let Some(head) = line.strip_suffix(" µs per step") {
+            let value = head.rsplit_once(", ").unwrap().1.parse().unwrap();
+            steps.insert(current.clone().unwrap(), value);
+        }
+    }
+    steps
+}
+
+/// The number before the first 'x' after `label` in the part of `stdout` that follows
+/// `section`.
+fn ratio_after(stdout: &str, section: &str, label: &str) -> f64 {
+    let missing = |what: &str| format!("no '{what}' in\n{stdout}");
+    let tail = &stdout[stdout
+        .find(section)
+        .unwrap_or_else(|| panic!("{}", missing(section)))..];
+    let at = tail
+        .find(label)
+        .unwrap_or_else(|| panic!("{}", missing(label)));
+    let rest = tail[at + label.len()..].trim_start();
+    rest[..rest.find('x').unwrap()].trim().parse().unwrap()
+}
+
+#[test]
+fn bench_compares_methods_and_thread_counts_from_the_same_rounds() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = Block::default().write(dir.path(), "block.xml");
+    let args = [
+        "bench", "-s", "3", "-r", "2", "-m", "flip", "-m", "fmpm:2", "-j", "1", "-j", "2",
+    ];
+    let out = fmpm().args(args).arg(&input).assert().success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    for expected in [
+        "Update Strains Last",
+        "particle-updates/s",
+        "bytes per particle",
+        "cost per step relative to FLIP, 1 thread(s):",
+        "cost per step relative to FLIP, 2 thread(s):",
+        "% of a FLIP step per order above 1",
+        "speed-up over 1 thread(s), same rounds:",
+        "peak resident memory of the process",
+    ] {
+        assert!(stdout.contains(expected), "no '{expected}' in\n{stdout}");
+    }
+    // Every method ran on every thread count, and the ratios are those of the step times shown.
+    let steps = bench_steps(&stdout);
+    assert_eq!(steps.len(), 4, "{stdout}");
+    let step = |m: &str, j: usize| steps[&(m.to_string(), j)];
+    let fmpm_cost = ratio_after(&stdout, "relative to FLIP, 1 thread(s):", "fmpm:2");
+    assert!(
+        (fmpm_cost - step("fmpm:2", 1) / step("flip", 1)).abs() < 0.01 * fmpm_cost,
+        "{stdout}"
+    );
+    let speed_up = ratio_after(&stdout, "speed-up over 1", "flip       2 threads:");
+    assert!(
+        (speed_up - step("flip", 1) / step("flip", 2)).abs() < 0.01 * speed_up,
+        "{stdout}"
+    );
+    // Benchmarks write no archives.
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn bench_names_a_bad_method() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = Block::default().write(dir.path(), "block.xml");
+    fmpm()
+        .args(["bench", "-s", "1", "-m", "fmpm:two"])
+        .arg(&input)
+        .assert()
+        .code(2)
+        .stderr(contains("--method fmpm:two"));
 }

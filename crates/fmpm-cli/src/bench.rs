@@ -48,39 +48,36 @@ pub fn bench(args: &BenchArgs) -> Result<(), Failure> {
         })
         .collect::<anyhow::Result<Vec<_>>>()
         .map_err(Failure::Input)?;
-    // Rounds run every method on every thread count once, so that a machine whose speed
+    // One record per (thread count, method), thread counts outermost; each keeps its fastest
+    // run. Rounds run every method on every thread count once, so that a machine whose speed
     // drifts (shared VMs do, by tens of percent over minutes) biases no method and no thread
     // count against another.
-    let mut best: Vec<Option<(f64, String)>> = vec![None; models.len() * pools.len()];
+    let mut timings: Vec<Timing> = thread_counts
+        .iter()
+        .flat_map(|&threads| {
+            args.method.iter().map(move |method| Timing {
+                method: method.clone(),
+                threads,
+                seconds_per_step: f64::INFINITY,
+                report: String::new(),
+            })
+        })
+        .collect();
     for _ in 0..args.repeat {
-        for (t, pool) in pools.iter().enumerate() {
-            for (m, model) in models.iter().enumerate() {
+        for (pool, of_pool) in pools.iter().zip(timings.chunks_mut(models.len())) {
+            for (model, timing) in models.iter().zip(of_pool) {
                 let sim = AnySimulation::new(model).map_err(|e| Failure::Input(anyhow!(e)))?;
-                let run = match sim {
+                let (seconds_per_step, report) = match sim {
                     AnySimulation::D2(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
                     AnySimulation::D3(mut s) => pool.install(|| time_steps(&mut s, args.steps)),
                 }
                 .map_err(Failure::Run)?;
-                let best = &mut best[t * models.len() + m];
-                if best.as_ref().is_none_or(|b| run.0 < b.0) {
-                    *best = Some(run);
+                if seconds_per_step < timing.seconds_per_step {
+                    (timing.seconds_per_step, timing.report) = (seconds_per_step, report);
                 }
             }
         }
     }
-    let timings: Vec<Timing> = best
-        .into_iter()
-        .enumerate()
-        .map(|(k, best)| {
-            let (seconds_per_step, report) = best.expect("at least one run");
-            Timing {
-                method: args.method[k % models.len()].clone(),
-                threads: thread_counts[k / models.len()],
-                seconds_per_step,
-                report,
-            }
-        })
-        .collect();
     for t in &timings {
         println!(
             "\n== {} with {}, {} thread(s), fastest of {} runs",

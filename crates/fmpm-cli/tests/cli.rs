@@ -2,14 +2,13 @@
 
 mod common;
 
-use common::{fmpm, pvd_files, Block, ARCHIVE_STEPS, GLOBAL_ROWS, PARTICLES};
+use common::{block_input, fmpm, pvd_files, Block, ARCHIVE_STEPS, GLOBAL_ROWS, PARTICLES};
 use predicates::prelude::*;
 use predicates::str::contains;
 
 #[test]
 fn check_prints_a_summary_and_exits_0() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = Block::default().write(dir.path(), "block.xml");
+    let (dir, input) = block_input();
     fmpm()
         .arg("check")
         .arg(&input)
@@ -25,8 +24,7 @@ fn check_prints_a_summary_and_exits_0() {
 
 #[test]
 fn output_into_a_closed_pipe_ends_the_process_without_a_panic() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = Block::default().write(dir.path(), "block.xml");
+    let (_dir, input) = block_input();
     // A pipe whose reading end is closed before fmpm starts: its first print meets it.
     let (reader, writer) = std::io::pipe().unwrap();
     drop(reader);
@@ -43,8 +41,7 @@ fn output_into_a_closed_pipe_ends_the_process_without_a_panic() {
 
 #[test]
 fn run_writes_the_global_archive_vtk_series_and_log_beside_the_input() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = Block::default().write(dir.path(), "block.xml");
+    let (dir, input) = block_input();
     fmpm()
         .args(["run", "--quiet"])
         .arg(&input)
@@ -98,8 +95,7 @@ fn run_writes_the_global_archive_vtk_series_and_log_beside_the_input() {
 
 #[test]
 fn output_dir_holds_every_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = Block::default().write(dir.path(), "block.xml");
+    let (dir, input) = block_input();
     let target = dir.path().join("results");
     fmpm()
         .args(["run", "-q", "--threads", "1", "--output"])
@@ -121,8 +117,7 @@ fn output_dir_holds_every_file() {
 
 #[test]
 fn run_reports_banner_progress_and_timers_on_stderr() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = Block::default().write(dir.path(), "block.xml");
+    let (_dir, input) = block_input();
     fmpm()
         .args(["run", "-j", "2"])
         .arg(&input)
@@ -267,8 +262,7 @@ fn ratio_after(stdout: &str, section: &str, label: &str) -> f64 {
 
 #[test]
 fn bench_compares_methods_and_thread_counts_from_the_same_rounds() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = Block::default().write(dir.path(), "block.xml");
+    let (dir, input) = block_input();
     let args = [
         "bench", "-s", "3", "-r", "2", "-m", "flip", "-m", "fmpm:2", "-j", "1", "-j", "2",
     ];
@@ -306,8 +300,7 @@ fn bench_compares_methods_and_thread_counts_from_the_same_rounds() {
 
 #[test]
 fn bench_names_a_bad_method() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = Block::default().write(dir.path(), "block.xml");
+    let (_dir, input) = block_input();
     fmpm()
         .args(["bench", "-s", "1", "-m", "fmpm:two"])
         .arg(&input)

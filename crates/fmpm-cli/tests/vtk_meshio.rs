@@ -9,7 +9,7 @@ mod common;
 
 use std::process::Command;
 
-use common::{fmpm, Block, ARCHIVE_STEPS, PARTICLES};
+use common::{block_input, fmpm, ARCHIVE_STEPS, PARTICLES};
 
 const SCRIPT: &str = r#"
 import sys, os
@@ -53,8 +53,7 @@ fn meshio_reads_every_archive_of_the_series() {
         );
         return;
     }
-    let dir = tempfile::tempdir().unwrap();
-    let input = Block::default().write(dir.path(), "block.xml");
+    let (dir, input) = block_input();
     fmpm().args(["run", "-q"]).arg(&input).assert().success();
     let pvd = dir.path().join("out/run.pvd");
     let out = Command::new(python())

@@ -105,6 +105,14 @@ impl Block {
     }
 }
 
+/// A temporary folder holding the default block as `block.xml`, and that file's path (the
+/// folder lives as long as the returned guard).
+pub fn block_input() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().expect("a temp dir can be made");
+    let input = Block::default().write(dir.path(), "block.xml");
+    (dir, input)
+}
+
 /// The `fmpm` binary.
 pub fn fmpm() -> assert_cmd::Command {
     assert_cmd::Command::cargo_bin("fmpm").expect("the fmpm binary is built")

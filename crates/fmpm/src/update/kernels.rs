@@ -285,6 +285,8 @@ impl<D: Dim> MovePass<'_, D> {
             let mut k = 0;
             while k < list.len() {
                 let first = list[k] as usize;
+                // A tile lists distinct particles in ascending order, so an eighth entry of
+                // first + 7 means the eight are first ..= first + 7.
                 let octet = list
                     .get(k + OCTET - 1)
                     .is_some_and(|&last| last as usize == first + OCTET - 1);

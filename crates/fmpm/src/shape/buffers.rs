@@ -7,7 +7,10 @@
 //!   nodes it includes, and per axis the 1D weights s_a and derivatives ds_a/dx_a over the
 //!   window. The products S = Π s_a and G_a = (ds_a/dx_a) Π_{b≠a} s_b are formed while a stage
 //!   visits the nodes. Every pass then reads 136 bytes per particle in 2D and 200 in 3D instead
-//!   of the 252 and 972 of full node lists (`docs/performance.md`).
+//!   of the 252 and 972 of full node lists (`docs/performance.md`). The weights and the
+//!   derivatives are kept apart, so that the passes that need only S (the mass and momentum
+//!   scatters, the particle move, the FMPM loop and its assembly) read 72 and 104 bytes
+//!   ([`ShapeReads`]).
 //! - **Listed** (CPDI families, tartan grids, axisymmetric analyses): each particle keeps its
 //!   node numbers with S, G and, in axisymmetric analyses, the hoop factor (N/r)_ip, because
 //!   these are no tensor product of per-axis weights.
@@ -59,27 +62,55 @@ pub struct NodeShape<D: Dim> {
     pub included: bool,
 }
 
-/// The 1D weights of one particle along one axis (separable layout): s and ds/dx of the
-/// window's nodes in node order, zero where a node is excluded or beyond the width.
-///
-/// One cache line each (64 bytes, aligned): a stage reading a particle's row touches one line
-/// per axis, and the batched fill stores a row with one vector store.
-#[derive(Debug, Clone, Copy, Default)]
-#[repr(C, align(64))]
-pub struct AxisRow {
-    /// s_a of each included node.
-    pub s: [f64; 4],
-    /// ds_a/dx_a of each included node (length⁻¹).
-    pub ds: [f64; 4],
+/// Which of a particle's shape functions a pass reads, for [`ShapeBuffers::prefetch`]: a pass
+/// that needs only S leaves the derivative rows in memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShapeReads {
+    /// S_ip only.
+    Weights,
+    /// S_ip and G_ip.
+    WeightsAndGradients,
 }
 
-impl AxisRow {
-    /// The row as eight values, s then ds.
+/// Two axis rows in one cache line.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+struct QuadPair([[f64; 4]; 2]);
+
+/// Axis rows (separable layout): per particle and axis, s_a or ds_a/dx_a (length⁻¹) of the
+/// window's nodes in node order, zero where a node is excluded or beyond the width; on
+/// 64-byte boundaries, so that a 2D particle's two rows fill one cache line and a 3D
+/// particle's three a line and a half.
+#[derive(Debug, Clone, Default)]
+struct QuadRows {
+    pairs: Vec<QuadPair>,
+    len: usize,
+}
+
+impl QuadRows {
+    fn new(len: usize) -> Self {
+        QuadRows {
+            pairs: vec![QuadPair::default(); len.div_ceil(2)],
+            len,
+        }
+    }
+
     #[inline(always)]
-    fn lanes_mut(&mut self) -> &mut [f64; 8] {
-        // SAFETY: `AxisRow` is `repr(C)` of two `[f64; 4]`, 64 bytes without padding (its
-        // alignment is 64, a multiple of f64's): the same memory as `[f64; 8]`.
-        unsafe { &mut *(self as *mut AxisRow).cast::<[f64; 8]>() }
+    fn as_slice(&self) -> &[[f64; 4]] {
+        // SAFETY: `QuadPair` is `repr(C)` of two `[f64; 4]`, 64 bytes without padding (its
+        // alignment, 64, is a multiple of f64's), so `n` pairs are the memory of `2n` rows,
+        // and `len ≤ 2n`.
+        unsafe { std::slice::from_raw_parts(self.pairs.as_ptr().cast(), self.len) }
+    }
+
+    #[inline(always)]
+    fn as_mut_slice(&mut self) -> &mut [[f64; 4]] {
+        // SAFETY: as in `as_slice`, through the unique borrow of `pairs`.
+        unsafe { std::slice::from_raw_parts_mut(self.pairs.as_mut_ptr().cast(), self.len) }
+    }
+
+    fn bytes(&self) -> usize {
+        std::mem::size_of_val(self.pairs.as_slice())
     }
 }
 
@@ -137,7 +168,7 @@ impl<'a, D: Dim> Lines<'a, D> {
             base: sep.base[p] as usize,
             y,
             z,
-            rows: &sep.rows[p * D::N..(p + 1) * D::N],
+            s: &sep.s.as_slice()[p * D::N..(p + 1) * D::N],
             x_mask: sep.included[p][0],
         }
     }
@@ -148,8 +179,8 @@ impl<'a, D: Dim> Lines<'a, D> {
     /// cannot tell that the store leaves the shape buffers alone).
     #[inline(always)]
     pub fn x_row(&self, p: usize) -> ([f64; 4], [f64; 4]) {
-        let row = &self.separable.rows[p * D::N];
-        (row.s, row.ds)
+        let sep = self.separable;
+        (sep.s.as_slice()[p * D::N], sep.ds.as_slice()[p * D::N])
     }
 
     /// The x lines of particle `p`'s window, in the node order of [`ShapeBuffers::visit`].
@@ -161,9 +192,11 @@ impl<'a, D: Dim> Lines<'a, D> {
     pub fn of(&self, p: usize) -> LinesOf<'a, D> {
         let sep = self.separable;
         let (y, z) = sep.line_ranges::<D>(p);
+        let rows = p * D::N..(p + 1) * D::N;
         let mut lines = LinesOf {
             separable: sep,
-            rows: &sep.rows[p * D::N..(p + 1) * D::N],
+            s: &sep.s.as_slice()[rows.clone()],
+            ds: &sep.ds.as_slice()[rows],
             base: sep.base[p] as usize,
             iy: y.start,
             iz: if y.is_empty() { z.end } else { z.start },
@@ -190,8 +223,8 @@ pub struct Window<'a> {
     pub y: Range<usize>,
     /// Included window indices along z (`0..1` in 2D).
     pub z: Range<usize>,
-    /// The axis rows, x, y[, z].
-    pub rows: &'a [AxisRow],
+    /// The axis weights s_a, x, y[, z].
+    pub s: &'a [[f64; 4]],
     /// Bit k set when node k along x is included.
     pub x_mask: u8,
 }
@@ -200,7 +233,10 @@ pub struct Window<'a> {
 #[derive(Debug, Clone)]
 pub struct LinesOf<'a, D: Dim> {
     separable: &'a Separable,
-    rows: &'a [AxisRow],
+    /// The axis weights, x, y[, z].
+    s: &'a [[f64; 4]],
+    /// The axis derivatives, x, y[, z].
+    ds: &'a [[f64; 4]],
     base: usize,
     y: Range<usize>,
     iy: usize,
@@ -247,10 +283,10 @@ impl<'a, D: Dim> LinesOf<'a, D> {
     /// Starts the lines of plane `iz`.
     #[inline(always)]
     fn enter_plane(&mut self) {
-        let (plane, z) = (&mut self.plane, &self.rows[2 % D::N]);
+        let (plane, z) = (&mut self.plane, 2 % D::N);
         plane.next_first = plane.plane_first;
         // Window indices are below the width (≤ 4); the mask only spares a bounds check.
-        (plane.sz, plane.dsz) = (z.s[self.iz & 3], z.ds[self.iz & 3]);
+        (plane.sz, plane.dsz) = (self.s[z][self.iz & 3], self.ds[z][self.iz & 3]);
     }
 
     /// [`Iterator::next`] in 3D.
@@ -259,13 +295,13 @@ impl<'a, D: Dim> LinesOf<'a, D> {
         if self.iz >= self.z_end {
             return None;
         }
-        let (rows, plane) = (self.rows, &mut self.plane);
-        let (sy, dsy) = (rows[1].s[self.iy & 3], rows[1].ds[self.iy & 3]);
+        let (s, ds, plane) = (self.s, self.ds, &mut self.plane);
+        let (sy, dsy) = (s[1][self.iy & 3], ds[1][self.iy & 3]);
         let line = NodeLine {
             first: plane.next_first,
             width: self.separable.width,
-            s: &rows[0].s,
-            ds: &rows[0].ds,
+            s: &s[0],
+            ds: &ds[0],
             syz: sy * plane.sz,
             dsy_sz: dsy * plane.sz,
             sy_dsz: sy * plane.dsz,
@@ -296,10 +332,10 @@ impl<'a, D: Dim> Iterator for LinesOf<'a, D> {
         if self.iz >= self.z_end {
             return None;
         }
-        let (iy, iz, rows, sep) = (self.iy, self.iz, self.rows, self.separable);
+        let (iy, iz, s, ds, sep) = (self.iy, self.iz, self.s, self.ds, self.separable);
         // In 2D s_z = 1 and ds_z = 0 (the one z "line" is iz = 0).
         let (sz, dsz) = (1.0, 0.0);
-        let (sy, dsy) = (rows[1].s[iy], rows[1].ds[iy]);
+        let (sy, dsy) = (s[1][iy], ds[1][iy]);
         self.iy += 1;
         if self.iy == self.y.end {
             self.iy = self.y.start;
@@ -308,8 +344,8 @@ impl<'a, D: Dim> Iterator for LinesOf<'a, D> {
         Some(NodeLine {
             first: self.base + iz * sep.node_stride[2] + iy * sep.node_stride[1],
             width: sep.width,
-            s: &rows[0].s,
-            ds: &rows[0].ds,
+            s: &s[0],
+            ds: &ds[0],
             syz: sy * sz,
             dsy_sz: dsy * sz,
             sy_dsz: sy * dsz,
@@ -319,7 +355,8 @@ impl<'a, D: Dim> Iterator for LinesOf<'a, D> {
 }
 
 /// Separable storage: per particle the first node of a window of `width` nodes per axis, which
-/// nodes of the window it includes, and `D::N` axis rows over the window.
+/// nodes of the window it includes, and `D::N` axis rows over the window, weights and
+/// derivatives apart.
 ///
 /// The window has the same width for every particle (the family's nodes per axis), the
 /// excluded nodes at its ends carrying zero weights: every stage then runs loops of a fixed
@@ -333,8 +370,10 @@ struct Separable {
     base: Vec<u32>,
     /// Per axis, bit k set when window node k is included.
     included: Vec<[u8; 4]>,
-    /// `D::N` rows per particle.
-    rows: Vec<AxisRow>,
+    /// `D::N` rows of s_a per particle.
+    s: QuadRows,
+    /// `D::N` rows of ds_a/dx_a per particle.
+    ds: QuadRows,
     /// Node stride per axis, copied from the grid.
     node_stride: [usize; 3],
 }
@@ -384,7 +423,8 @@ impl<D: Dim> ShapeBuffers<D> {
                 width: shape.nodes_per_axis(),
                 base: vec![0; n],
                 included: vec![[0; 4]; n],
-                rows: vec![AxisRow::default(); n * D::N],
+                s: QuadRows::new(n * D::N),
+                ds: QuadRows::new(n * D::N),
                 node_stride,
             }),
             listed: Listed {
@@ -425,28 +465,38 @@ impl<D: Dim> ShapeBuffers<D> {
         let l = &self.listed;
         let listed = bytes(&l.count) + bytes(&l.node) + bytes(&l.s) + bytes(&l.g) + bytes(&l.hoop);
         listed
-            + self
-                .separable
-                .as_ref()
-                .map_or(0, |s| bytes(&s.base) + bytes(&s.included) + bytes(&s.rows))
+            + self.separable.as_ref().map_or(0, |s| {
+                bytes(&s.base) + bytes(&s.included) + s.s.bytes() + s.ds.bytes()
+            })
     }
 
     /// In a pass over the particles in index order, asks for the shape functions of the
     /// particle [`PARTICLE_ORDER_AHEAD`] places on ([`Self::prefetch`]).
     #[inline(always)]
-    pub fn prefetch_ahead(&self, p: usize) {
-        self.prefetch(p + PARTICLE_ORDER_AHEAD);
+    pub fn prefetch_ahead(&self, p: usize, reads: ShapeReads) {
+        self.prefetch(p + PARTICLE_ORDER_AHEAD, reads);
     }
 
     /// Prefetches what a stage reads first of particle `p`'s shape functions: its rows, window
-    /// start and inclusion masks, or the start of its node list.
+    /// start and inclusion masks, or the start of its node list; the derivatives only when
+    /// the stage `reads` them.
     #[inline(always)]
-    pub fn prefetch(&self, p: usize) {
+    pub fn prefetch(&self, p: usize, reads: ShapeReads) {
+        let gradients = reads == ShapeReads::WeightsAndGradients;
         match &self.separable {
             Some(sep) => {
-                // Each row is one aligned cache line.
-                for a in 0..D::N {
-                    prefetch(&sep.rows, p * D::N + a);
+                // A 2D particle's rows fill one line; a 3D particle's first and last rows lie
+                // on its two.
+                let (first, last) = (p * D::N, p * D::N + D::N - 1);
+                let rows = |rows: &QuadRows| {
+                    prefetch(rows.as_slice(), first);
+                    if D::N == 3 {
+                        prefetch(rows.as_slice(), last);
+                    }
+                };
+                rows(&sep.s);
+                if gradients {
+                    rows(&sep.ds);
                 }
                 prefetch(&sep.base, p);
                 prefetch(&sep.included, p);
@@ -457,7 +507,9 @@ impl<D: Dim> ShapeBuffers<D> {
                 prefetch(&l.count, p);
                 prefetch(&l.node, start);
                 prefetch(&l.s, start);
-                prefetch(&l.g, start);
+                if gradients {
+                    prefetch(&l.g, start);
+                }
             }
         }
     }
@@ -626,13 +678,15 @@ impl Separable {
         family: impl Fn() -> ShapeFunction + Sync,
     ) {
         let node_stride = self.node_stride;
+        let rows = self.s.as_mut_slice().par_chunks_mut(BATCH * D::N);
+        let rows = rows.zip(self.ds.as_mut_slice().par_chunks_mut(BATCH * D::N));
         self.base
             .par_chunks_mut(BATCH)
             .zip(self.included.par_chunks_mut(BATCH))
-            .zip(self.rows.par_chunks_mut(BATCH * D::N))
+            .zip(rows)
             .enumerate()
             .with_min_len(64)
-            .for_each(|(b, ((base, included), rows))| {
+            .for_each(|(b, ((base, included), (s, ds)))| {
                 let input = FillInput {
                     family: family(),
                     grid,
@@ -640,9 +694,14 @@ impl Separable {
                     node_stride,
                 };
                 let first = b * BATCH;
-                if !fill_batch(&input, first, (&mut *base, &mut *included, &mut *rows)) {
+                if !fill_batch(
+                    &input,
+                    first,
+                    (&mut *base, &mut *included, &mut *s, &mut *ds),
+                ) {
                     for (i, base) in base.iter_mut().enumerate() {
-                        let rows = &mut rows[i * D::N..(i + 1) * D::N];
+                        let rows = i * D::N..(i + 1) * D::N;
+                        let rows = (&mut s[rows.clone()], &mut ds[rows]);
                         *base = fill_one(&input, first + i, &mut included[i], rows);
                     }
                 }
@@ -659,13 +718,14 @@ struct FillInput<'a, D: Dim> {
     node_stride: [usize; 3],
 }
 
-/// Particle `p`'s window: returns its first node, sets its inclusion masks and axis rows.
+/// Particle `p`'s window: returns its first node, sets its inclusion masks and axis rows
+/// (s, ds).
 #[inline(always)]
 fn fill_one<D: Dim>(
     input: &FillInput<'_, D>,
     p: usize,
     included: &mut [u8; 4],
-    rows: &mut [AxisRow],
+    (s, ds): (&mut [[f64; 4]], &mut [[f64; 4]]),
 ) -> u32 {
     let grid = input.grid;
     let (idx, xi, ell) = natural_coordinates(grid, &domain_of(input.particles, p));
@@ -673,18 +733,21 @@ fn fill_one<D: Dim>(
     let windows = input.family.windows(D::N, &xi, &ell);
     for (a, w) in windows.iter().enumerate().take(D::N) {
         let scale = 2.0 * grid.inv_h[a];
-        rows[a] = AxisRow {
-            s: w.s,
-            ds: w.ds.map(|d| d * scale),
-        };
+        s[a] = w.s;
+        ds[a] = w.ds.map(|d| d * scale);
         included[a] = w.included;
         first += w.start * input.node_stride[a] as isize;
     }
     first as u32
 }
 
-/// A group's first nodes, inclusion masks and axis rows.
-type GroupOut<'a> = (&'a mut [u32], &'a mut [[u8; 4]], &'a mut [AxisRow]);
+/// A group's first nodes, inclusion masks and axis rows (s, ds).
+type GroupOut<'a> = (
+    &'a mut [u32],
+    &'a mut [[u8; 4]],
+    &'a mut [[f64; 4]],
+    &'a mut [[f64; 4]],
+);
 
 /// The windows of the [`BATCH`] particles from `first` on, one per lane, with the arithmetic
 /// of [`fill_one`] (the same bits); false, writing nothing, when the group is shorter or one
@@ -693,7 +756,7 @@ type GroupOut<'a> = (&'a mut [u32], &'a mut [[u8; 4]], &'a mut [AxisRow]);
 fn fill_batch<D: Dim>(
     input: &FillInput<'_, D>,
     first: usize,
-    (base, included, rows): GroupOut<'_>,
+    (base, included, s_rows, ds_rows): GroupOut<'_>,
 ) -> bool {
     let FillInput {
         family,
@@ -725,9 +788,13 @@ fn fill_batch<D: Dim>(
         let ds = window.ds;
         let ds = [ds[0] * scale, ds[1] * scale, ds[2] * scale, ds[3] * scale];
         let transposed = F64x8::transpose_rows(&window.s, &ds);
-        let particles = rows.chunks_exact_mut(D::N).zip(included.iter_mut());
-        for (i, (row, (rows, included))) in transposed.iter().zip(particles).enumerate() {
-            row.store(rows[a].lanes_mut());
+        let rows = s_rows
+            .chunks_exact_mut(D::N)
+            .zip(ds_rows.chunks_exact_mut(D::N));
+        let particles = rows.zip(included.iter_mut());
+        for (i, (row, ((s, ds), included))) in transposed.iter().zip(particles).enumerate() {
+            let [s0, s1, s2, s3, d0, d1, d2, d3] = row.to_array();
+            (s[a], ds[a]) = ([s0, s1, s2, s3], [d0, d1, d2, d3]);
             included[a] = (window.included >> (4 * i)) as u8 & 0xF;
         }
     }
@@ -918,28 +985,25 @@ pub(crate) mod tests {
         shapes.compute(family.into(), &grid, &pts).unwrap();
         let sep = shapes.separable.as_ref().unwrap();
         for p in 0..pts.len() {
-            let (mut included, mut rows) = ([0u8; 4], [AxisRow::default(); 3]);
-            let rows = &mut rows[..D::N];
+            let (mut included, mut s, mut ds) = ([0u8; 4], [[0.0; 4]; 3], [[0.0; 4]; 3]);
             let input = FillInput {
                 family,
                 grid: &grid,
                 particles: &pts,
                 node_stride: sep.node_stride,
             };
+            let rows = (&mut s[..D::N], &mut ds[..D::N]);
             let base = fill_one(&input, p, &mut included, rows);
             assert_eq!(sep.base[p], base, "{family:?} particle {p}");
             assert_eq!(sep.included[p], included, "{family:?} particle {p}");
-            for (a, row) in rows.iter().enumerate() {
-                let got = &sep.rows[p * D::N + a];
-                let bits = |v: &[f64; 4]| v.map(f64::to_bits);
+            let bits = |v: &[f64; 4]| v.map(f64::to_bits);
+            for a in 0..D::N {
+                let row = p * D::N + a;
+                let (got_s, got_ds) = (&sep.s.as_slice()[row], &sep.ds.as_slice()[row]);
+                assert_eq!(bits(got_s), bits(&s[a]), "{family:?} particle {p} axis {a}");
                 assert_eq!(
-                    bits(&got.s),
-                    bits(&row.s),
-                    "{family:?} particle {p} axis {a}"
-                );
-                assert_eq!(
-                    bits(&got.ds),
-                    bits(&row.ds),
+                    bits(got_ds),
+                    bits(&ds[a]),
                     "{family:?} particle {p} axis {a}"
                 );
             }

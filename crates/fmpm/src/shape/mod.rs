@@ -66,7 +66,7 @@ macro_rules! with_window_width {
     };
 }
 pub use buffers::{
-    line_nodes, AxisRow, Lines, LinesOf, NodeLine, NodeShape, ShapeBuffers, Window,
+    line_nodes, Lines, LinesOf, NodeLine, NodeShape, ShapeBuffers, ShapeReads, Window,
     PARTICLE_ORDER_AHEAD,
 };
 pub use cpdi::DomainNodeOutside;

@@ -10,7 +10,7 @@ use crate::particles::voigt::*;
 use crate::particles::ParticleSet;
 use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
-use crate::shape::{with_window_width, ShapeBuffers};
+use crate::shape::{with_window_width, ShapeBuffers, ShapeReads};
 use crate::tensor_storage::StoredStress;
 
 /// Scatters internal and particle external forces to the grid.
@@ -34,7 +34,7 @@ pub fn extrapolate_grid_forces<D: Dim>(
         (sigma, particles.external_force[p])
     };
     let ahead = |p| {
-        shapes.prefetch(p);
+        shapes.prefetch(p, ShapeReads::WeightsAndGradients);
         prefetch(&particles.mass, p);
         prefetch(&particles.stress, p);
         prefetch(&particles.external_force, p);

@@ -15,7 +15,7 @@ use crate::lanes::F64x4;
 use crate::particles::ParticleSet;
 use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
-use crate::shape::{with_window_width, Lines, ShapeBuffers};
+use crate::shape::{with_window_width, Lines, ShapeBuffers, ShapeReads};
 use crate::update::ConsistentMass;
 
 /// Scatters mass and momentum to the grid and saves the momentum copy; assembles
@@ -95,7 +95,7 @@ fn scatter_momentum<D: Dim>(
     if let Some(lines) = shapes.lines().filter(|_| four_lanes) {
         let (m, v) = (&particles.mass, &particles.velocity);
         let ahead = |p| {
-            shapes.prefetch(p);
+            shapes.prefetch(p, ShapeReads::Weights);
             prefetch(m, p);
             prefetch(v, p);
         };
@@ -111,7 +111,7 @@ fn scatter_momentum<D: Dim>(
     let active = Disjoint::new(&mut nodes.active);
     let (m, v) = (&particles.mass, &particles.velocity);
     let ahead = |p| {
-        shapes.prefetch(p);
+        shapes.prefetch(p, ShapeReads::Weights);
         prefetch(m, p);
         prefetch(v, p);
     };

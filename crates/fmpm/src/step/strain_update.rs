@@ -10,7 +10,7 @@ use crate::lanes::{
 };
 use crate::materials::{flatten, IsotropicElastic, Material, PlanarIncrement, PointState};
 use crate::particles::ParticleSet;
-use crate::shape::{with_window_width, Lines, ShapeBuffers};
+use crate::shape::{with_window_width, Lines, ShapeBuffers, ShapeReads};
 use crate::simulation::Clock;
 use crate::tensor_storage::{
     PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress, TensorRunsMut,
@@ -361,7 +361,8 @@ impl<D: Dim> StrainPass<'_, D> {
         material: u32,
         fields: &mut PointFields<'_, D>,
     ) -> bool {
-        self.shapes.prefetch_ahead(p);
+        self.shapes
+            .prefetch_ahead(p, ShapeReads::WeightsAndGradients);
         self.update_point(gradient.at(p), material, fields)
     }
 
@@ -480,7 +481,8 @@ impl<D: Dim> StrainPass<'_, D> {
     ) -> [[f64; N]; OCTET] {
         let mut rows = [[0.0; N]; OCTET];
         for (k, row) in rows.iter_mut().enumerate() {
-            self.shapes.prefetch_ahead(first + k);
+            self.shapes
+                .prefetch_ahead(first + k, ShapeReads::WeightsAndGradients);
             *row = entries(&gradient.at(first + k));
         }
         rows

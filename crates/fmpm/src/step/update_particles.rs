@@ -14,7 +14,7 @@ use crate::grid::NodalFields;
 use crate::model::ParticleUpdate;
 use crate::particles::ParticleSet;
 use crate::scatter::ScatterPlan;
-use crate::shape::ShapeBuffers;
+use crate::shape::{ShapeBuffers, ShapeReads};
 use crate::simulation::{Clock, NodalScratch};
 use crate::update::{full_mass_loop, move_particles, Flip, Fmpm, Reextrapolation, Xpic};
 use rayon::prelude::*;
@@ -112,7 +112,7 @@ fn track_velocity_gradient<D: Dim>(
         .enumerate()
         .with_min_len(256)
         .for_each(|(p, l)| {
-            shapes.prefetch_ahead(p);
+            shapes.prefetch_ahead(p, ShapeReads::WeightsAndGradients);
             let grad = velocity_gradient(shapes, p, v);
             for a in 0..3 {
                 for b in 0..3 {

@@ -35,7 +35,7 @@ use crate::lanes::{F64x8, Lanes};
 use crate::model::{ParticleUpdate, StrainUpdate};
 use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
-use crate::shape::{with_window_width, Lines, ShapeBuffers};
+use crate::shape::{with_window_width, Lines, ShapeBuffers, ShapeReads};
 use rayon::prelude::*;
 
 /// The loops a step runs with particle update `update` (order above 1) and strain update
@@ -233,7 +233,7 @@ impl<D: Dim> ConsistentMass<D> {
             .for_each(|rows| rows.fill(StencilRow::default()));
         let rows = Disjoint::new(&mut self.upper);
         let ahead = |p| {
-            shapes.prefetch(p);
+            shapes.prefetch(p, ShapeReads::Weights);
             prefetch(particle_mass, p);
         };
         let (rank, stride) = (&self.rank[self.halo..], self.stride);
@@ -302,9 +302,9 @@ fn add_particle<D: Dim, const W: usize>(
     let span = 2 * W - 1;
     let (per_node, center) = (upper_rows::<D>(W), center_row::<D>(W));
     let window = lines.window(p);
-    let (sx, sy) = (&window.rows[0].s, &window.rows[1].s);
+    let (sx, sy) = (&window.s[0], &window.s[1]);
     let sz = if D::N == 3 {
-        &window.rows[2 % D::N].s
+        &window.s[2 % D::N]
     } else {
         &[1.0; 4]
     };

@@ -14,7 +14,7 @@ use crate::grid::NodalFields;
 use crate::lanes::F64x4;
 use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
-use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers};
+use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers, ShapeReads};
 use crate::simulation::NodalScratch;
 
 /// Runs orders 2..=`order` of the loop. On entry `scratch.increment` holds Δv(1) and
@@ -69,7 +69,7 @@ pub(crate) fn full_mass_loop<D: Dim>(
         let inc: &[D::Vector] = increment;
         let q = Disjoint::new(correction);
         let ahead = |p| {
-            shapes.prefetch(p);
+            shapes.prefetch(p, ShapeReads::Weights);
             prefetch(particle_mass, p);
         };
         match shapes.lines() {
@@ -205,7 +205,7 @@ impl<D: Dim> FourLaneLoop<'_, D> {
         let (lines, mass) = (&self.lines, self.particle_mass);
         let q = Disjoint::new(q4);
         let ahead = |p| {
-            self.shapes.prefetch(p);
+            self.shapes.prefetch(p, ShapeReads::Weights);
             prefetch(mass, p);
         };
         with_window_width!(lines.width(), W => self.plan.for_each_prefetching(ahead, |p| {

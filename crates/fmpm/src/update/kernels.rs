@@ -9,7 +9,7 @@ use crate::lanes::{
 use crate::model::StrainUpdate;
 use crate::particles::ParticleSet;
 use crate::scatter::{Disjoint, ScatterPlan};
-use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers};
+use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers, ShapeReads};
 use crate::simulation::Clock;
 use crate::step::scatter_on_lines;
 use rayon::prelude::*;
@@ -346,7 +346,7 @@ impl<D: Dim> MovePass<'_, D> {
         x: &mut D::Vector,
         v: &mut D::Vector,
     ) -> bool {
-        self.shapes.prefetch_ahead(p);
+        self.shapes.prefetch_ahead(p, ShapeReads::Weights);
         let (sv, sa) = gather.at(p);
         let ap = self.alpha_p[material as usize];
         for k in 0..D::N {
@@ -376,7 +376,7 @@ impl<D: Dim> MovePass<'_, D> {
     ) -> Mask8 {
         let (mut sv, mut sa) = ([D::Vector::default(); OCTET], [D::Vector::default(); OCTET]);
         for k in 0..OCTET {
-            self.shapes.prefetch_ahead(first + k);
+            self.shapes.prefetch_ahead(first + k, ShapeReads::Weights);
             (sv[k], sa[k]) = gather.at(first + k);
         }
         let alpha_p = F64x8::from_fn(|k| self.alpha_p[material[first + k] as usize]);

@@ -6,11 +6,11 @@
 //!   particle keeps the first node of a window of the family's width per axis, which window
 //!   nodes it includes, and per axis the 1D weights s_a and derivatives ds_a/dx_a over the
 //!   window. The products S = Π s_a and G_a = (ds_a/dx_a) Π_{b≠a} s_b are formed while a stage
-//!   visits the nodes. Every pass then reads 136 bytes per particle in 2D and 200 in 3D instead
-//!   of the 252 and 972 of full node lists (`docs/performance.md`). The weights and the
-//!   derivatives are kept apart, so that the passes that need only S (the mass and momentum
-//!   scatters, the particle move, the FMPM loop and its assembly) read 72 and 104 bytes
-//!   ([`ShapeReads`]).
+//!   visits the nodes. Each axis row holds exactly the window's width (3 values for uGIMP),
+//!   and the weights and the derivatives lie in separate arrays: a uGIMP particle's buffers
+//!   take 104 bytes in 2D and 152 in 3D, against the 252 and 972 of full node lists, and the
+//!   passes that need only S (the mass and momentum scatters, the particle move, the FMPM
+//!   loop and its assembly) read 56 and 80 of them ([`ShapeReads`], `docs/performance.md`).
 //! - **Listed** (CPDI families, tartan grids, axisymmetric analyses): each particle keeps its
 //!   node numbers with S, G and, in axisymmetric analyses, the hoop factor (N/r)_ip, because
 //!   these are no tensor product of per-axis weights.
@@ -72,60 +72,64 @@ pub enum ShapeReads {
     WeightsAndGradients,
 }
 
-/// Two axis rows in one cache line.
+/// Eight values in one cache line.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(64))]
-struct QuadPair([[f64; 4]; 2]);
+struct CacheLine([f64; 8]);
 
 /// Axis rows (separable layout): per particle and axis, s_a or ds_a/dx_a (length⁻¹) of the
-/// window's nodes in node order, zero where a node is excluded or beyond the width; on
-/// 64-byte boundaries, so that a 2D particle's two rows fill one cache line and a 3D
-/// particle's three a line and a half.
+/// window's nodes in node order, zero where a node is excluded; a row has the window's width
+/// (no padding lanes), a particle's rows follow one another (x, y[, z]), and the first starts
+/// on a 64-byte boundary.
 #[derive(Debug, Clone, Default)]
-struct QuadRows {
-    pairs: Vec<QuadPair>,
+struct AxisRows {
+    lines: Vec<CacheLine>,
     len: usize,
 }
 
-impl QuadRows {
+impl AxisRows {
     fn new(len: usize) -> Self {
-        QuadRows {
-            pairs: vec![QuadPair::default(); len.div_ceil(2)],
+        AxisRows {
+            lines: vec![CacheLine::default(); len.div_ceil(8)],
             len,
         }
     }
 
     #[inline(always)]
-    fn as_slice(&self) -> &[[f64; 4]] {
-        // SAFETY: `QuadPair` is `repr(C)` of two `[f64; 4]`, 64 bytes without padding (its
-        // alignment, 64, is a multiple of f64's), so `n` pairs are the memory of `2n` rows,
-        // and `len ≤ 2n`.
-        unsafe { std::slice::from_raw_parts(self.pairs.as_ptr().cast(), self.len) }
+    fn as_slice(&self) -> &[f64] {
+        // SAFETY: `CacheLine` is `repr(C)` of `[f64; 8]`, 64 bytes without padding (its
+        // alignment, 64, is a multiple of f64's), so `n` lines are the memory of `8n` values,
+        // and `len ≤ 8n`.
+        unsafe { std::slice::from_raw_parts(self.lines.as_ptr().cast(), self.len) }
     }
 
     #[inline(always)]
-    fn as_mut_slice(&mut self) -> &mut [[f64; 4]] {
-        // SAFETY: as in `as_slice`, through the unique borrow of `pairs`.
-        unsafe { std::slice::from_raw_parts_mut(self.pairs.as_mut_ptr().cast(), self.len) }
+    fn as_mut_slice(&mut self) -> &mut [f64] {
+        // SAFETY: as in `as_slice`, through the unique borrow of `lines`.
+        unsafe { std::slice::from_raw_parts_mut(self.lines.as_mut_ptr().cast(), self.len) }
     }
 
     fn bytes(&self) -> usize {
-        std::mem::size_of_val(self.pairs.as_slice())
+        std::mem::size_of_val(self.lines.as_slice())
     }
 }
 
-/// One x line of a particle's separable window: node `first + k` (k < `width`) has
+/// The first `W` values of `row` as an array (`W` is the window width, `row` one of its rows).
+#[inline(always)]
+fn row_of<const W: usize>(row: &[f64]) -> &[f64; W] {
+    row.first_chunk().expect("W is the window width")
+}
+
+/// One x line of a particle's separable window of width `W`: node `first + k` (k < `W`) has
 /// S = `s[k]·syz` and G = (`ds[k]·syz`, `s[k]·dsy_sz`, `s[k]·sy_dsz`) (the last only in 3D).
 #[derive(Debug, Clone, Copy)]
-pub struct NodeLine<'a> {
+pub struct NodeLine<'a, const W: usize> {
     /// First node of the line.
     pub first: usize,
-    /// Nodes on the line (the window width).
-    pub width: usize,
     /// s_x of each node.
-    pub s: &'a [f64; 4],
+    pub s: &'a [f64; W],
     /// ds_x/dx of each node.
-    pub ds: &'a [f64; 4],
+    pub ds: &'a [f64; W],
     /// s_y s_z of the line.
     pub syz: f64,
     /// (ds_y/dy) s_z of the line.
@@ -168,7 +172,8 @@ impl<'a, D: Dim> Lines<'a, D> {
             base: sep.base[p] as usize,
             y,
             z,
-            s: &sep.s.as_slice()[p * D::N..(p + 1) * D::N],
+            s: &sep.s.as_slice()[sep.rows_of::<D>(p)],
+            width: sep.width,
             x_mask: sep.included[p][0],
         }
     }
@@ -176,27 +181,28 @@ impl<'a, D: Dim> Lines<'a, D> {
     /// Particle `p`'s x weights and derivatives (every line's `s` and `ds`), copied: a stage
     /// that writes nodal values line by line keeps them in registers across its lines, where
     /// through the lines' references the compiler reloads them after every nodal store (it
-    /// cannot tell that the store leaves the shape buffers alone).
+    /// cannot tell that the store leaves the shape buffers alone). `W` is the window width.
     #[inline(always)]
-    pub fn x_row(&self, p: usize) -> ([f64; 4], [f64; 4]) {
-        let sep = self.separable;
-        (sep.s.as_slice()[p * D::N], sep.ds.as_slice()[p * D::N])
+    pub fn x_row<const W: usize>(&self, p: usize) -> ([f64; W], [f64; W]) {
+        let (s, ds) = self.separable.rows::<D, W>(p);
+        (s[0], ds[0])
     }
 
-    /// The x lines of particle `p`'s window, in the node order of [`ShapeBuffers::visit`].
+    /// The x lines of particle `p`'s window, in the node order of [`ShapeBuffers::visit`];
+    /// `W` is the window width (callers dispatch on [`Self::width`] with `with_window_width!`).
     ///
     /// An iterator rather than a callback: the caller's loop body then sits in the caller,
     /// where the compiler always keeps it, while a callback's inlining depends on heuristics
     /// that unrelated edits changed (one moved the 3D strain pass by 40%).
     #[inline(always)]
-    pub fn of(&self, p: usize) -> LinesOf<'a, D> {
+    pub fn of<const W: usize>(&self, p: usize) -> LinesOf<'a, D, W> {
         let sep = self.separable;
         let (y, z) = sep.line_ranges::<D>(p);
-        let rows = p * D::N..(p + 1) * D::N;
+        let (s, ds) = sep.rows::<D, W>(p);
         let mut lines = LinesOf {
             separable: sep,
-            s: &sep.s.as_slice()[rows.clone()],
-            ds: &sep.ds.as_slice()[rows],
+            s,
+            ds,
             base: sep.base[p] as usize,
             iy: y.start,
             iz: if y.is_empty() { z.end } else { z.start },
@@ -214,7 +220,8 @@ impl<'a, D: Dim> Lines<'a, D> {
 }
 
 /// One particle's separable window ([`Lines::window`]): line (y, z) starts at node
-/// `base + y·stride_y + z·stride_z` and has S = `s_x[k]·s_y[y]·s_z[z]` at node k.
+/// `base + y·stride_y + z·stride_z` and has S = `s_x[k]·s_y[y]·s_z[z]` at node k, with
+/// s_a = [`Window::axis`]`(a)`.
 #[derive(Debug, Clone)]
 pub struct Window<'a> {
     /// First node of the window.
@@ -223,20 +230,29 @@ pub struct Window<'a> {
     pub y: Range<usize>,
     /// Included window indices along z (`0..1` in 2D).
     pub z: Range<usize>,
-    /// The axis weights s_a, x, y[, z].
-    pub s: &'a [[f64; 4]],
+    /// The axis weights s_a, x, y[, z], `width` values each.
+    s: &'a [f64],
+    width: usize,
     /// Bit k set when node k along x is included.
     pub x_mask: u8,
 }
 
-/// The x lines of one particle's separable window ([`Lines::of`]).
+impl<'a> Window<'a> {
+    /// s_a of the window's nodes along axis `a`; `W` is the window width.
+    #[inline(always)]
+    pub fn axis<const W: usize>(&self, a: usize) -> &'a [f64; W] {
+        row_of(&self.s[a * self.width..])
+    }
+}
+
+/// The x lines of one particle's separable window of width `W` ([`Lines::of`]).
 #[derive(Debug, Clone)]
-pub struct LinesOf<'a, D: Dim> {
+pub struct LinesOf<'a, D: Dim, const W: usize> {
     separable: &'a Separable,
-    /// The axis weights, x, y[, z].
-    s: &'a [[f64; 4]],
-    /// The axis derivatives, x, y[, z].
-    ds: &'a [[f64; 4]],
+    /// The axis weights s_a, x, y[, z].
+    s: &'a [[f64; W]],
+    /// The axis derivatives ds_a/dx_a, x, y[, z].
+    ds: &'a [[f64; W]],
     base: usize,
     y: Range<usize>,
     iy: usize,
@@ -266,7 +282,7 @@ struct PlaneOfLines {
     dsz: f64,
 }
 
-impl<'a, D: Dim> LinesOf<'a, D> {
+impl<'a, D: Dim, const W: usize> LinesOf<'a, D, W> {
     /// Sets up the first plane (3D).
     #[inline(always)]
     fn start_3d(&mut self) {
@@ -285,21 +301,19 @@ impl<'a, D: Dim> LinesOf<'a, D> {
     fn enter_plane(&mut self) {
         let (plane, z) = (&mut self.plane, 2 % D::N);
         plane.next_first = plane.plane_first;
-        // Window indices are below the width (≤ 4); the mask only spares a bounds check.
-        (plane.sz, plane.dsz) = (self.s[z][self.iz & 3], self.ds[z][self.iz & 3]);
+        (plane.sz, plane.dsz) = (self.s[z][self.iz], self.ds[z][self.iz]);
     }
 
     /// [`Iterator::next`] in 3D.
     #[inline(always)]
-    fn next_3d(&mut self) -> Option<NodeLine<'a>> {
+    fn next_3d(&mut self) -> Option<NodeLine<'a, W>> {
         if self.iz >= self.z_end {
             return None;
         }
         let (s, ds, plane) = (self.s, self.ds, &mut self.plane);
-        let (sy, dsy) = (s[1][self.iy & 3], ds[1][self.iy & 3]);
+        let (sy, dsy) = (s[1][self.iy], ds[1][self.iy]);
         let line = NodeLine {
             first: plane.next_first,
-            width: self.separable.width,
             s: &s[0],
             ds: &ds[0],
             syz: sy * plane.sz,
@@ -321,11 +335,11 @@ impl<'a, D: Dim> LinesOf<'a, D> {
     }
 }
 
-impl<'a, D: Dim> Iterator for LinesOf<'a, D> {
-    type Item = NodeLine<'a>;
+impl<'a, D: Dim, const W: usize> Iterator for LinesOf<'a, D, W> {
+    type Item = NodeLine<'a, W>;
 
     #[inline(always)]
-    fn next(&mut self) -> Option<NodeLine<'a>> {
+    fn next(&mut self) -> Option<NodeLine<'a, W>> {
         if D::N == 3 {
             return self.next_3d();
         }
@@ -343,7 +357,6 @@ impl<'a, D: Dim> Iterator for LinesOf<'a, D> {
         }
         Some(NodeLine {
             first: self.base + iz * sep.node_stride[2] + iy * sep.node_stride[1],
-            width: sep.width,
             s: &s[0],
             ds: &ds[0],
             syz: sy * sz,
@@ -371,9 +384,9 @@ struct Separable {
     /// Per axis, bit k set when window node k is included.
     included: Vec<[u8; 4]>,
     /// `D::N` rows of s_a per particle.
-    s: QuadRows,
+    s: AxisRows,
     /// `D::N` rows of ds_a/dx_a per particle.
-    ds: QuadRows,
+    ds: AxisRows,
     /// Node stride per axis, copied from the grid.
     node_stride: [usize; 3],
 }
@@ -423,8 +436,8 @@ impl<D: Dim> ShapeBuffers<D> {
                 width: shape.nodes_per_axis(),
                 base: vec![0; n],
                 included: vec![[0; 4]; n],
-                s: QuadRows::new(n * D::N),
-                ds: QuadRows::new(n * D::N),
+                s: AxisRows::new(n * D::N * shape.nodes_per_axis()),
+                ds: AxisRows::new(n * D::N * shape.nodes_per_axis()),
                 node_stride,
             }),
             listed: Listed {
@@ -485,14 +498,12 @@ impl<D: Dim> ShapeBuffers<D> {
         let gradients = reads == ShapeReads::WeightsAndGradients;
         match &self.separable {
             Some(sep) => {
-                // A 2D particle's rows fill one line; a 3D particle's first and last rows lie
-                // on its two.
-                let (first, last) = (p * D::N, p * D::N + D::N - 1);
-                let rows = |rows: &QuadRows| {
-                    prefetch(rows.as_slice(), first);
-                    if D::N == 3 {
-                        prefetch(rows.as_slice(), last);
-                    }
+                // A particle's rows (16–96 bytes) lie on at most two lines: those of their
+                // first and last values.
+                let rows = sep.rows_of::<D>(p);
+                let rows = |values: &AxisRows| {
+                    prefetch(values.as_slice(), rows.start);
+                    prefetch(values.as_slice(), rows.end - 1);
                 };
                 rows(&sep.s);
                 if gradients {
@@ -582,6 +593,24 @@ fn domain_of<D: Dim>(particles: &ParticleSet<D>, p: usize) -> ParticleDomain<'_,
 }
 
 impl Separable {
+    /// Where particle `p`'s axis rows lie in `s` and `ds`.
+    #[inline(always)]
+    fn rows_of<D: Dim>(&self, p: usize) -> Range<usize> {
+        let per_particle = D::N * self.width;
+        p * per_particle..(p + 1) * per_particle
+    }
+
+    /// Particle `p`'s axis rows, s and ds, for windows of width `W` (which must be
+    /// `self.width`: another `W` reads other particles' rows).
+    #[inline(always)]
+    fn rows<D: Dim, const W: usize>(&self, p: usize) -> (&[[f64; W]], &[[f64; W]]) {
+        debug_assert_eq!(W, self.width, "W is the window width");
+        let rows = p * D::N * W..(p + 1) * D::N * W;
+        let s = self.s.as_slice()[rows.clone()].as_chunks::<W>().0;
+        let ds = self.ds.as_slice()[rows].as_chunks::<W>().0;
+        (s, ds)
+    }
+
     /// The included lines of particle `p`'s window along y and z (z: `0..1` in 2D).
     ///
     /// Lines run over the included y and z nodes only, while each line runs over the whole
@@ -619,7 +648,7 @@ impl Separable {
             _dim: std::marker::PhantomData,
         };
         // In 2D s_y ds_z = 0, so the products below are those of the planar G.
-        for line in lines.of(p) {
+        for line in lines.of::<W>(p) {
             for ix in 0..W {
                 let (sx, dsx) = (line.s[ix], line.ds[ix]);
                 let mut g = D::Vector::default();
@@ -649,7 +678,7 @@ impl Separable {
 
     /// Fills the windows of every particle; each family gets its own copy of the loops, with
     /// the weight function inlined (`family` returns a constant, so that its closure type,
-    /// and with it the copy, differs per family).
+    /// and with it the copy, differs per family) and its window width a constant.
     fn compute<D: Dim>(
         &mut self,
         family: ShapeFunction,
@@ -659,10 +688,10 @@ impl Separable {
         use ShapeFunction as F;
         let (g, pts) = (grid, particles);
         match family {
-            F::Classic => self.fill(g, pts, || F::Classic),
-            F::UGimp => self.fill(g, pts, || F::UGimp),
-            F::B2Spline => self.fill(g, pts, || F::B2Spline),
-            F::B2Gimp => self.fill(g, pts, || F::B2Gimp),
+            F::Classic => self.fill::<D, 2>(g, pts, || F::Classic),
+            F::UGimp => self.fill::<D, 3>(g, pts, || F::UGimp),
+            F::B2Spline => self.fill::<D, 3>(g, pts, || F::B2Spline),
+            F::B2Gimp => self.fill::<D, 4>(g, pts, || F::B2Gimp),
             F::LCpdi | F::QCpdi | F::B2Cpdi => unreachable!("CPDI uses the listed layout"),
         }
     }
@@ -671,15 +700,16 @@ impl Separable {
     /// group and any group with a particle outside the grid go particle by particle
     /// ([`fill_one`], the same bits).
     #[inline(always)]
-    fn fill<D: Dim>(
+    fn fill<D: Dim, const W: usize>(
         &mut self,
         grid: &RegularGrid<D>,
         particles: &ParticleSet<D>,
         family: impl Fn() -> ShapeFunction + Sync,
     ) {
-        let node_stride = self.node_stride;
-        let rows = self.s.as_mut_slice().par_chunks_mut(BATCH * D::N);
-        let rows = rows.zip(self.ds.as_mut_slice().par_chunks_mut(BATCH * D::N));
+        assert_eq!(family().nodes_per_axis(), W, "{:?} windows", family());
+        let (node_stride, group_rows) = (self.node_stride, BATCH * D::N * W);
+        let rows = self.s.as_mut_slice().par_chunks_mut(group_rows);
+        let rows = rows.zip(self.ds.as_mut_slice().par_chunks_mut(group_rows));
         self.base
             .par_chunks_mut(BATCH)
             .zip(self.included.par_chunks_mut(BATCH))
@@ -694,15 +724,15 @@ impl Separable {
                     node_stride,
                 };
                 let first = b * BATCH;
-                if !fill_batch(
+                if !fill_batch::<D, W>(
                     &input,
                     first,
                     (&mut *base, &mut *included, &mut *s, &mut *ds),
                 ) {
                     for (i, base) in base.iter_mut().enumerate() {
-                        let rows = i * D::N..(i + 1) * D::N;
+                        let rows = i * D::N * W..(i + 1) * D::N * W;
                         let rows = (&mut s[rows.clone()], &mut ds[rows]);
-                        *base = fill_one(&input, first + i, &mut included[i], rows);
+                        *base = fill_one::<D, W>(&input, first + i, &mut included[i], rows);
                     }
                 }
             });
@@ -719,13 +749,13 @@ struct FillInput<'a, D: Dim> {
 }
 
 /// Particle `p`'s window: returns its first node, sets its inclusion masks and axis rows
-/// (s, ds).
+/// (s, ds: `D::N` rows of the window width `W` each).
 #[inline(always)]
-fn fill_one<D: Dim>(
+fn fill_one<D: Dim, const W: usize>(
     input: &FillInput<'_, D>,
     p: usize,
     included: &mut [u8; 4],
-    (s, ds): (&mut [[f64; 4]], &mut [[f64; 4]]),
+    (s, ds): (&mut [f64], &mut [f64]),
 ) -> u32 {
     let grid = input.grid;
     let (idx, xi, ell) = natural_coordinates(grid, &domain_of(input.particles, p));
@@ -733,8 +763,9 @@ fn fill_one<D: Dim>(
     let windows = input.family.windows(D::N, &xi, &ell);
     for (a, w) in windows.iter().enumerate().take(D::N) {
         let scale = 2.0 * grid.inv_h[a];
-        s[a] = w.s;
-        ds[a] = w.ds.map(|d| d * scale);
+        let row = a * W..(a + 1) * W;
+        s[row.clone()].copy_from_slice(&w.s[..W]);
+        ds[row].copy_from_slice(&w.ds.map(|d| d * scale)[..W]);
         included[a] = w.included;
         first += w.start * input.node_stride[a] as isize;
     }
@@ -745,15 +776,15 @@ fn fill_one<D: Dim>(
 type GroupOut<'a> = (
     &'a mut [u32],
     &'a mut [[u8; 4]],
-    &'a mut [[f64; 4]],
-    &'a mut [[f64; 4]],
+    &'a mut [f64],
+    &'a mut [f64],
 );
 
 /// The windows of the [`BATCH`] particles from `first` on, one per lane, with the arithmetic
 /// of [`fill_one`] (the same bits); false, writing nothing, when the group is shorter or one
 /// of its particles lies outside the grid.
 #[inline(always)]
-fn fill_batch<D: Dim>(
+fn fill_batch<D: Dim, const W: usize>(
     input: &FillInput<'_, D>,
     first: usize,
     (base, included, s_rows, ds_rows): GroupOut<'_>,
@@ -788,13 +819,17 @@ fn fill_batch<D: Dim>(
         let ds = window.ds;
         let ds = [ds[0] * scale, ds[1] * scale, ds[2] * scale, ds[3] * scale];
         let transposed = F64x8::transpose_rows(&window.s, &ds);
+        let per_particle = D::N * W;
         let rows = s_rows
-            .chunks_exact_mut(D::N)
-            .zip(ds_rows.chunks_exact_mut(D::N));
+            .chunks_exact_mut(per_particle)
+            .zip(ds_rows.chunks_exact_mut(per_particle));
         let particles = rows.zip(included.iter_mut());
         for (i, (row, ((s, ds), included))) in transposed.iter().zip(particles).enumerate() {
-            let [s0, s1, s2, s3, d0, d1, d2, d3] = row.to_array();
-            (s[a], ds[a]) = ([s0, s1, s2, s3], [d0, d1, d2, d3]);
+            // Lanes 0–3 hold s over the four candidates, 4–7 ds; those past W are zero.
+            let lanes = row.to_array();
+            let at = a * W..(a + 1) * W;
+            s[at.clone()].copy_from_slice(&lanes[..W]);
+            ds[at].copy_from_slice(&lanes[4..4 + W]);
             included[a] = (window.included >> (4 * i)) as u8 & 0xF;
         }
     }
@@ -921,10 +956,10 @@ pub(crate) mod tests {
         let mut shapes = ShapeBuffers::with_layout(family, &grid, pts.len(), false, true);
         shapes.compute(family.into(), &grid, &pts).unwrap();
         let lines = shapes.lines().expect("separable buffers");
-        let end = (0..pts.len())
-            .flat_map(|p| lines.of(p).map(|line| line.first + line.width))
+        let end = crate::shape::with_window_width!(lines.width(), W => (0..pts.len())
+            .flat_map(|p| lines.of::<W>(p).map(|line| line.first + W))
             .max()
-            .unwrap();
+            .unwrap());
         (shapes, pts.len(), end)
     }
 
@@ -985,28 +1020,33 @@ pub(crate) mod tests {
         shapes.compute(family.into(), &grid, &pts).unwrap();
         let sep = shapes.separable.as_ref().unwrap();
         for p in 0..pts.len() {
-            let (mut included, mut s, mut ds) = ([0u8; 4], [[0.0; 4]; 3], [[0.0; 4]; 3]);
+            let (mut included, mut s, mut ds) = ([0u8; 4], [0.0; 12], [0.0; 12]);
             let input = FillInput {
                 family,
                 grid: &grid,
                 particles: &pts,
                 node_stride: sep.node_stride,
             };
-            let rows = (&mut s[..D::N], &mut ds[..D::N]);
-            let base = fill_one(&input, p, &mut included, rows);
+            let per_particle = D::N * family.nodes_per_axis();
+            let rows = (&mut s[..per_particle], &mut ds[..per_particle]);
+            let base = crate::shape::with_window_width!(family.nodes_per_axis(), W => {
+                fill_one::<D, W>(&input, p, &mut included, rows)
+            });
             assert_eq!(sep.base[p], base, "{family:?} particle {p}");
             assert_eq!(sep.included[p], included, "{family:?} particle {p}");
-            let bits = |v: &[f64; 4]| v.map(f64::to_bits);
-            for a in 0..D::N {
-                let row = p * D::N + a;
-                let (got_s, got_ds) = (&sep.s.as_slice()[row], &sep.ds.as_slice()[row]);
-                assert_eq!(bits(got_s), bits(&s[a]), "{family:?} particle {p} axis {a}");
-                assert_eq!(
-                    bits(got_ds),
-                    bits(&ds[a]),
-                    "{family:?} particle {p} axis {a}"
-                );
-            }
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let got = sep.rows_of::<D>(p);
+            let (got_s, got_ds) = (&sep.s.as_slice()[got.clone()], &sep.ds.as_slice()[got]);
+            assert_eq!(
+                bits(got_s),
+                bits(&s[..per_particle]),
+                "{family:?} particle {p}"
+            );
+            assert_eq!(
+                bits(got_ds),
+                bits(&ds[..per_particle]),
+                "{family:?} particle {p}"
+            );
         }
     }
 

@@ -46,7 +46,7 @@ pub(crate) const TENSOR_FAMILIES: [ShapeFunction; 4] = [
 
 /// Runs `$body` with `$w` (a window width, 2 to 4) as the constant `$W`, so that loops over a
 /// window line have a trip count the compiler knows: unrolled, and free of bounds checks on
-/// the line's `[f64; 4]` rows. The match is on a value that is the same for every particle.
+/// the line's `[f64; W]` rows. The match is on a value that is the same for every particle.
 macro_rules! with_window_width {
     ($w:expr, $W:ident => $body:expr) => {
         match $w {

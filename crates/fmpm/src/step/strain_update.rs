@@ -38,27 +38,30 @@ pub(crate) fn velocity_gradient<D: Dim>(
     velocity: &[D::Vector],
 ) -> [[f64; 3]; 3] {
     match (shapes.lines(), D::as_3d(velocity)) {
-        (Some(lines), Some(velocity)) => velocity_gradient_3d(&lines, lines.width(), p, velocity),
-        (Some(lines), None) => velocity_gradient_on_lines(&lines, lines.width(), p, velocity),
+        (Some(lines), Some(velocity)) => with_window_width!(lines.width(), W => {
+            velocity_gradient_3d::<D, W>(&lines, lines.width(), p, velocity)
+        }),
+        (Some(lines), None) => with_window_width!(lines.width(), W => {
+            velocity_gradient_on_lines::<D, W>(&lines, p, velocity)
+        }),
         (None, _) => velocity_gradient_listed(shapes, p, velocity),
     }
 }
 
-/// [`velocity_gradient`] on separable buffers of window width `width`, three components at a
+/// [`velocity_gradient`] on separable buffers of window width `W`, three components at a
 /// time: the 2D form, and in 3D the reference the four-lane [`velocity_gradient_3d`] is held to.
 #[inline(always)]
-fn velocity_gradient_on_lines<D: Dim>(
+fn velocity_gradient_on_lines<D: Dim, const W: usize>(
     lines: &Lines<'_, D>,
-    width: usize,
     p: usize,
     velocity: &[D::Vector],
 ) -> [[f64; 3]; 3] {
     let mut l = [[0.0; 3]; 3];
-    for line in lines.of(p) {
+    for line in lines.of::<W>(p) {
         let (mut a, mut b) = (D::Vector::default(), D::Vector::default());
-        let v_line = &velocity[line.first..line.first + width];
-        let (s, ds) = (*line.s, *line.ds);
-        for k in 0..width {
+        let v_line = &velocity[line.first..line.first + W];
+        let (s, ds) = (line.s, line.ds);
+        for k in 0..W {
             let v = &v_line[k];
             for c in 0..D::N {
                 a[c] += v[c] * s[k];
@@ -78,9 +81,10 @@ fn velocity_gradient_on_lines<D: Dim>(
 }
 
 /// [`velocity_gradient_on_lines`] in 3D, each node's velocity in one four-lane register
-/// ([`F64x4`]): the same products and sums on the three lanes that count.
+/// ([`F64x4`]): the same products and sums on the three lanes that count. The loops run to
+/// the run-time `width` (= `W`): with `W` as their trip count the 3D passes were 20% slower.
 #[inline(always)]
-fn velocity_gradient_3d<D: Dim>(
+fn velocity_gradient_3d<D: Dim, const W: usize>(
     lines: &Lines<'_, D>,
     width: usize,
     p: usize,
@@ -89,13 +93,14 @@ fn velocity_gradient_3d<D: Dim>(
     let zero = F64x4::splat(0.0);
     // Column j of L: Σ_lines (b, a, a) × (s_yz, ds_y s_z, s_y ds_z)_j, lanes the components.
     let mut column = [zero; 3];
-    for line in lines.of(p) {
+    for line in lines.of::<W>(p) {
         let (mut a, mut b) = (zero, zero);
         let nodes = LineVectors::new(velocity, line.first, width);
+        let (s, ds) = (line.s, line.ds);
         for k in 0..width {
             let v = nodes.node(k);
-            a = a.add_product(v, F64x4::splat(line.s[k]));
-            b = b.add_product(v, F64x4::splat(line.ds[k]));
+            a = a.add_product(v, F64x4::splat(s[k]));
+            b = b.add_product(v, F64x4::splat(ds[k]));
         }
         column[0] = column[0].add_product(b, F64x4::splat(line.syz));
         column[1] = column[1].add_product(a, F64x4::splat(line.dsy_sz));
@@ -130,7 +135,7 @@ fn velocity_gradient_listed<D: Dim>(
     l
 }
 
-/// L_p of particle p, in one monomorphic form per buffer layout (and 2D window width). A
+/// L_p of particle p, in one monomorphic form per buffer layout (and window width). A
 /// trait rather than a closure: its method can be forced inline where a pass calls it in a
 /// loop, which a closure's body cannot.
 trait VelocityGradient: Sync {
@@ -139,7 +144,7 @@ trait VelocityGradient: Sync {
 }
 
 /// [`velocity_gradient_3d`].
-struct OnLines3d<'a, D: Dim> {
+struct OnLines3d<'a, D: Dim, const W: usize> {
     lines: Lines<'a, D>,
     velocity: &'a [[f64; 3]],
 }
@@ -156,17 +161,17 @@ struct Listed<'a, D: Dim> {
     velocity: &'a [D::Vector],
 }
 
-impl<D: Dim> VelocityGradient for OnLines3d<'_, D> {
+impl<D: Dim, const W: usize> VelocityGradient for OnLines3d<'_, D, W> {
     #[inline(always)]
     fn at(&self, p: usize) -> [[f64; 3]; 3] {
-        velocity_gradient_3d(&self.lines, self.lines.width(), p, self.velocity)
+        velocity_gradient_3d::<D, W>(&self.lines, self.lines.width(), p, self.velocity)
     }
 }
 
 impl<D: Dim, const W: usize> VelocityGradient for OnLines<'_, D, W> {
     #[inline(always)]
     fn at(&self, p: usize) -> [[f64; 3]; 3] {
-        velocity_gradient_on_lines(&self.lines, W, p, self.velocity)
+        velocity_gradient_on_lines::<D, W>(&self.lines, p, self.velocity)
     }
 }
 
@@ -266,13 +271,14 @@ impl<D: Dim> StrainPass<'_, D> {
 
     /// Updates every particle's stress, in parallel in particle order.
     pub fn run(&self, particles: &mut ParticleSet<D>) -> Result<(), RunError> {
-        // One copy of the pass per layout and, in 2D, window width: constant trip counts for
-        // the gather's loops made the 2D passes 10% faster and the 3D ones 20% slower.
+        // One copy of the pass per layout and window width (the type of the shape rows); in
+        // 3D the gather's loops keep the run-time width as trip count: constant trip counts
+        // made the 2D passes 10% faster and the 3D ones 20% slower.
         let velocity = self.velocity;
         match (self.shapes.lines(), D::as_3d(velocity)) {
-            (Some(lines), Some(velocity)) => {
-                self.run_with(particles, OnLines3d { lines, velocity })
-            }
+            (Some(lines), Some(velocity)) => with_window_width!(lines.width(), W => {
+                self.run_with(particles, OnLines3d::<D, W> { lines, velocity })
+            }),
             (Some(lines), None) => with_window_width!(lines.width(), W => {
                 self.run_with(particles, OnLines::<D, W> { lines, velocity })
             }),
@@ -495,7 +501,7 @@ const WHOLE: &str = "an octet holds eight particles";
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dim::D2;
+    use crate::dim::{D2, D3};
     use crate::model::{
         Analysis, LinearElastic, MaterialSpec, MooneyRivlin, ShapeFunction, UJOption,
     };
@@ -508,8 +514,10 @@ mod tests {
             let (shapes, count, velocity) = three_d_lines_and_field(family);
             let lines = shapes.lines().unwrap();
             for p in 0..count {
-                let four_lane = velocity_gradient_3d(&lines, lines.width(), p, &velocity);
-                let reference = velocity_gradient_on_lines(&lines, lines.width(), p, &velocity);
+                let (four_lane, reference) = with_window_width!(lines.width(), W => (
+                    velocity_gradient_3d::<D3, W>(&lines, lines.width(), p, &velocity),
+                    velocity_gradient_on_lines::<D3, W>(&lines, p, &velocity),
+                ));
                 assert_eq!(
                     four_lane.map(|row| row.map(f64::to_bits)),
                     reference.map(|row| row.map(f64::to_bits)),

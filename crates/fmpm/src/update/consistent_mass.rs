@@ -302,11 +302,11 @@ fn add_particle<D: Dim, const W: usize>(
     let span = 2 * W - 1;
     let (per_node, center) = (upper_rows::<D>(W), center_row::<D>(W));
     let window = lines.window(p);
-    let (sx, sy) = (&window.s[0], &window.s[1]);
+    let (sx, sy) = (window.axis::<W>(0), window.axis::<W>(1));
     let sz = if D::N == 3 {
-        &window.s[2 % D::N]
+        window.axis::<W>(2 % D::N)
     } else {
-        &[1.0; 4]
+        &[1.0; W]
     };
     // The included x nodes c0..=c1 of every line are active and consecutive, so their ranks
     // are rank(c0) + c − c0. An excluded x node may be inactive, without a stencil of its own:
@@ -319,8 +319,9 @@ fn add_particle<D: Dim, const W: usize>(
     // zero elsewhere: whole rows are added, so that the next particle's additions to the same
     // row, whatever their offsets, read back a whole earlier store (a partial overlap would
     // stall the load until the store retires).
+    let sx4: [f64; 4] = std::array::from_fn(|c| if c < W { sx[c] } else { 0.0 });
     let outer: [F64x8; W] =
-        std::array::from_fn(|c| F64x8::splat(sx[c]) * F64x8::placed(sx, W - 1 - c));
+        std::array::from_fn(|c| F64x8::splat(sx[c]) * F64x8::placed(&sx4, W - 1 - c));
     for za in window.z.clone() {
         for ya in window.y.clone() {
             let first_a = window.base + ya * stride[0] + za * stride[1];

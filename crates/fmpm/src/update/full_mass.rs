@@ -79,7 +79,7 @@ pub(crate) fn full_mass_loop<D: Dim>(
                 with_window_width!(lines.width(), W => plan.for_each_prefetching(ahead, |p| {
                     let q = q.local();
                     let mut w = D::Vector::default();
-                    for line in lines.of(p) {
+                    for line in lines.of::<W>(p) {
                         let mut along = D::Vector::default();
                         let (s, inc_line) = (*line.s, *line_nodes::<_, W>(inc, line.first));
                         for k in 0..W {
@@ -88,8 +88,8 @@ pub(crate) fn full_mass_loop<D: Dim>(
                         axpy::<D>(&mut w, line.syz, &along);
                     }
                     let m_p = particle_mass[p];
-                    let (s, _) = lines.x_row(p);
-                    for line in lines.of(p) {
+                    let (s, _) = lines.x_row::<W>(p);
+                    for line in lines.of::<W>(p) {
                         let mut line_w = w;
                         for c in 0..D::N {
                             line_w[c] *= m_p * line.syz;
@@ -211,7 +211,7 @@ impl<D: Dim> FourLaneLoop<'_, D> {
         with_window_width!(lines.width(), W => self.plan.for_each_prefetching(ahead, |p| {
             let q = q.local();
             let mut w = F64x4::splat(0.0);
-            for line in lines.of(p) {
+            for line in lines.of::<W>(p) {
                 let mut along = F64x4::splat(0.0);
                 let (s, inc_line) = (*line.s, line_nodes::<_, W>(inc4, line.first));
                 for k in 0..W {
@@ -220,8 +220,8 @@ impl<D: Dim> FourLaneLoop<'_, D> {
                 w = w.add_product(F64x4::splat(line.syz), along);
             }
             let m_p = mass[p];
-            let (s, _) = lines.x_row(p);
-            for line in lines.of(p) {
+            let (s, _) = lines.x_row::<W>(p);
+            for line in lines.of::<W>(p) {
                 let line_w = w * F64x4::splat(m_p * line.syz);
                 // SAFETY: the plan keeps concurrently visited particles node-disjoint.
                 let q_line = unsafe { q.get_line::<W>(line.first) };

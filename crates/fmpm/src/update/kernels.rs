@@ -97,9 +97,9 @@ pub(crate) fn move_particles<D: Dim, K: Kernel>(
         (_, _, Some(_)) => {
             unreachable!("the move re-extrapolates only where moves_reextrapolate")
         }
-        (Some(lines), Some((vel, acc)), None) => {
-            pass.run::<K>(particles, OnLines3d { lines, vel, acc })
-        }
+        (Some(lines), Some((vel, acc)), None) => with_window_width!(lines.width(), W => {
+            pass.run::<K>(particles, OnLines3d::<D, W> { lines, vel, acc })
+        }),
         (Some(lines), None, None) => with_window_width!(lines.width(), W => {
             pass.run::<K>(particles, OnLines::<D, W> { lines, vel, acc })
         }),
@@ -170,7 +170,7 @@ struct OnLines<'a, D: Dim, const W: usize> {
 }
 
 /// [`gather_3d`].
-struct OnLines3d<'a, D: Dim> {
+struct OnLines3d<'a, D: Dim, const W: usize> {
     lines: Lines<'a, D>,
     vel: &'a [[f64; 3]],
     acc: &'a [[f64; 3]],
@@ -190,10 +190,10 @@ impl<D: Dim, const W: usize> Gather<D> for OnLines<'_, D, W> {
     }
 }
 
-impl<D: Dim> Gather<D> for OnLines3d<'_, D> {
+impl<D: Dim, const W: usize> Gather<D> for OnLines3d<'_, D, W> {
     #[inline(always)]
     fn at(&self, p: usize) -> (D::Vector, D::Vector) {
-        let (sv, sa) = gather_3d(&self.lines, p, self.vel, self.acc);
+        let (sv, sa) = gather_3d::<D, W>(&self.lines, p, self.vel, self.acc);
         (D::from3(sv), D::from3(sa))
     }
 }
@@ -423,7 +423,7 @@ fn gather_on_lines<D: Dim, const W: usize>(
     acc: &[D::Vector],
 ) -> (D::Vector, D::Vector) {
     let (mut sv, mut sa) = (D::Vector::default(), D::Vector::default());
-    for line in lines.of(p) {
+    for line in lines.of::<W>(p) {
         let (v_line, a_line) = (
             line_nodes::<_, W>(vel, line.first),
             line_nodes::<_, W>(acc, line.first),
@@ -443,7 +443,7 @@ fn gather_on_lines<D: Dim, const W: usize>(
 /// same products and sums on the three lanes that count. The trip count stays the run-time
 /// width, as in the 3D strain gather.
 #[inline(always)]
-fn gather_3d<D: Dim>(
+fn gather_3d<D: Dim, const W: usize>(
     lines: &Lines<'_, D>,
     p: usize,
     vel: &[[f64; 3]],
@@ -451,7 +451,7 @@ fn gather_3d<D: Dim>(
 ) -> ([f64; 3], [f64; 3]) {
     let width = lines.width();
     let (mut sv, mut sa) = (F64x4::splat(0.0), F64x4::splat(0.0));
-    for line in lines.of(p) {
+    for line in lines.of::<W>(p) {
         let v_line = LineVectors::new(vel, line.first, width);
         let a_line = LineVectors::new(acc, line.first, width);
         for k in 0..width {
@@ -496,15 +496,15 @@ mod tests {
             };
             let lines = shapes.lines().unwrap();
             for p in 0..count {
-                let on_lines = match (D::as_3d(&vel), D::as_3d(&acc)) {
-                    (Some(vel3), Some(acc3)) => {
-                        let (sv, sa) = gather_3d(&lines, p, vel3, acc3);
-                        (D::from3(sv), D::from3(sa))
+                let on_lines = with_window_width!(lines.width(), W => {
+                    match (D::as_3d(&vel), D::as_3d(&acc)) {
+                        (Some(vel3), Some(acc3)) => {
+                            let (sv, sa) = gather_3d::<D, W>(&lines, p, vel3, acc3);
+                            (D::from3(sv), D::from3(sa))
+                        }
+                        _ => gather_on_lines::<D, W>(&lines, p, &vel, &acc),
                     }
-                    _ => with_window_width!(lines.width(), W => {
-                        gather_on_lines::<D, W>(&lines, p, &vel, &acc)
-                    }),
-                };
+                });
                 assert_eq!(
                     bits(on_lines),
                     bits(gather_by_node(&shapes, p, &vel, &acc)),

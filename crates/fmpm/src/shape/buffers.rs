@@ -498,7 +498,7 @@ impl<D: Dim> ShapeBuffers<D> {
         let gradients = reads == ShapeReads::WeightsAndGradients;
         match &self.separable {
             Some(sep) => {
-                // A particle's rows (16–96 bytes) lie on at most two lines: those of their
+                // A particle's rows (32–96 bytes) lie on at most two lines: those of their
                 // first and last values.
                 let rows = sep.rows_of::<D>(p);
                 let rows = |values: &AxisRows| {

@@ -39,7 +39,7 @@ pub(crate) fn velocity_gradient<D: Dim>(
 ) -> [[f64; 3]; 3] {
     match (shapes.lines(), D::as_3d(velocity)) {
         (Some(lines), Some(velocity)) => with_window_width!(lines.width(), W => {
-            velocity_gradient_3d::<D, W>(&lines, lines.width(), p, velocity)
+            velocity_gradient_3d::<D, W>(&lines, p, velocity)
         }),
         (Some(lines), None) => with_window_width!(lines.width(), W => {
             velocity_gradient_on_lines::<D, W>(&lines, p, velocity)
@@ -82,14 +82,14 @@ fn velocity_gradient_on_lines<D: Dim, const W: usize>(
 
 /// [`velocity_gradient_on_lines`] in 3D, each node's velocity in one four-lane register
 /// ([`F64x4`]): the same products and sums on the three lanes that count. The loops run to
-/// the run-time `width` (= `W`): with `W` as their trip count the 3D passes were 20% slower.
+/// the run-time width (= `W`): with `W` as their trip count the 3D passes were 20% slower.
 #[inline(always)]
 fn velocity_gradient_3d<D: Dim, const W: usize>(
     lines: &Lines<'_, D>,
-    width: usize,
     p: usize,
     velocity: &[[f64; 3]],
 ) -> [[f64; 3]; 3] {
+    let width = lines.width();
     let zero = F64x4::splat(0.0);
     // Column j of L: Σ_lines (b, a, a) × (s_yz, ds_y s_z, s_y ds_z)_j, lanes the components.
     let mut column = [zero; 3];
@@ -164,7 +164,7 @@ struct Listed<'a, D: Dim> {
 impl<D: Dim, const W: usize> VelocityGradient for OnLines3d<'_, D, W> {
     #[inline(always)]
     fn at(&self, p: usize) -> [[f64; 3]; 3] {
-        velocity_gradient_3d::<D, W>(&self.lines, self.lines.width(), p, self.velocity)
+        velocity_gradient_3d::<D, W>(&self.lines, p, self.velocity)
     }
 }
 
@@ -515,7 +515,7 @@ mod tests {
             let lines = shapes.lines().unwrap();
             for p in 0..count {
                 let (four_lane, reference) = with_window_width!(lines.width(), W => (
-                    velocity_gradient_3d::<D3, W>(&lines, lines.width(), p, &velocity),
+                    velocity_gradient_3d::<D3, W>(&lines, p, &velocity),
                     velocity_gradient_on_lines::<D3, W>(&lines, p, &velocity),
                 ));
                 assert_eq!(

@@ -104,6 +104,14 @@ pub struct BenchArgs {
     /// run in rounds, one run each per round, so that a drifting machine speed favours none.
     #[arg(short, long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub repeat: u32,
+    /// Step every (method, thread count) in turn instead of in separate runs: one simulation
+    /// each, all held at once, advanced one step each per round in an order shuffled every
+    /// round, so that the runs compared share every phase of a drifting machine. Reports the
+    /// median step and, for the costs against FLIP and the speed-ups, the median and quartiles
+    /// of the ratios of steps taken in the same round (the first step of each left out).
+    /// Replaces --repeat.
+    #[arg(short, long, conflicts_with = "repeat")]
+    pub interleave: bool,
 }
 
 /// `fmpm run`.

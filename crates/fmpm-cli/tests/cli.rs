@@ -299,6 +299,58 @@ fn bench_compares_methods_and_thread_counts_from_the_same_rounds() {
 }
 
 #[test]
+fn bench_interleaved_steps_every_run_in_turn_and_pairs_their_steps() {
+    let (dir, input) = block_input();
+    let args = [
+        "bench", "-i", "-s", "4", "-m", "flip", "-m", "fmpm:2", "-j", "1", "-j", "2",
+    ];
+    let out = fmpm().args(args).arg(&input).assert().success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    for expected in [
+        "stepped in turn alongside the others",
+        "the median of the step-by-step ratios, their quartiles in brackets",
+        "cost per step relative to FLIP, 2 thread(s):",
+        "speed-up over 1 thread(s), same rounds:",
+    ] {
+        assert!(stdout.contains(expected), "no '{expected}' in\n{stdout}");
+    }
+    // Four runs, each timed over the three steps after its first.
+    assert_eq!(bench_steps(&stdout).len(), 4, "{stdout}");
+    assert_eq!(
+        stdout.matches("3 steps after the first").count(),
+        4,
+        "{stdout}"
+    );
+    // Each ratio lies within its quartiles.
+    for line in stdout.lines().filter(|l| l.contains("x [")) {
+        let number = |s: &str| s.trim().parse::<f64>().unwrap();
+        let (head, tail) = line.split_once("x [").unwrap();
+        let value = number(head.rsplit(' ').next().unwrap());
+        let (low, rest) = tail.split_once(", ").unwrap();
+        let high = rest.split_once(']').unwrap().0;
+        assert!(number(low) <= value && value <= number(high), "{line}");
+    }
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn bench_interleaved_needs_two_steps_and_no_repeat() {
+    let (_dir, input) = block_input();
+    fmpm()
+        .args(["bench", "-i", "-s", "1"])
+        .arg(&input)
+        .assert()
+        .code(2)
+        .stderr(contains("--steps of at least 2"));
+    fmpm()
+        .args(["bench", "-i", "-r", "2"])
+        .arg(&input)
+        .assert()
+        .code(2)
+        .stderr(contains("--repeat"));
+}
+
+#[test]
 fn bench_names_a_bad_method() {
     let (_dir, input) = block_input();
     fmpm()

@@ -260,15 +260,31 @@ fn ratio_after(stdout: &str, section: &str, label: &str) -> f64 {
     rest[..rest.find('x').unwrap()].trim().parse().unwrap()
 }
 
+/// Runs `fmpm bench` with `options` and methods FLIP and FMPM(2) on one and two threads on the
+/// block input; checks that stdout holds every one of `expected` and that no archive was
+/// written, and returns stdout.
+fn bench_both_methods_and_thread_counts(options: &[&str], expected: &[&str]) -> String {
+    let (dir, input) = block_input();
+    let methods = ["-m", "flip", "-m", "fmpm:2", "-j", "1", "-j", "2"];
+    let out = fmpm()
+        .arg("bench")
+        .args(options)
+        .args(methods)
+        .arg(&input)
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    for expected in expected {
+        assert!(stdout.contains(expected), "no '{expected}' in\n{stdout}");
+    }
+    // Benchmarks write no archives.
+    assert!(!dir.path().join("out").exists());
+    stdout
+}
+
 #[test]
 fn bench_compares_methods_and_thread_counts_from_the_same_rounds() {
-    let (dir, input) = block_input();
-    let args = [
-        "bench", "-s", "3", "-r", "2", "-m", "flip", "-m", "fmpm:2", "-j", "1", "-j", "2",
-    ];
-    let out = fmpm().args(args).arg(&input).assert().success();
-    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
-    for expected in [
+    let expected = [
         "Update Strains Last",
         "particle-updates/s",
         "bytes per particle",
@@ -277,9 +293,8 @@ fn bench_compares_methods_and_thread_counts_from_the_same_rounds() {
         "% of a FLIP step per order above 1",
         "speed-up over 1 thread(s), same rounds:",
         "peak resident memory of the process",
-    ] {
-        assert!(stdout.contains(expected), "no '{expected}' in\n{stdout}");
-    }
+    ];
+    let stdout = bench_both_methods_and_thread_counts(&["-s", "3", "-r", "2"], &expected);
     // Every method ran on every thread count, and the ratios are those of the step times shown.
     let steps = bench_steps(&stdout);
     assert_eq!(steps.len(), 4, "{stdout}");
@@ -294,26 +309,17 @@ fn bench_compares_methods_and_thread_counts_from_the_same_rounds() {
         (speed_up - step("flip", 1) / step("flip", 2)).abs() < 0.01 * speed_up,
         "{stdout}"
     );
-    // Benchmarks write no archives.
-    assert!(!dir.path().join("out").exists());
 }
 
 #[test]
 fn bench_interleaved_steps_every_run_in_turn_and_pairs_their_steps() {
-    let (dir, input) = block_input();
-    let args = [
-        "bench", "-i", "-s", "4", "-m", "flip", "-m", "fmpm:2", "-j", "1", "-j", "2",
-    ];
-    let out = fmpm().args(args).arg(&input).assert().success();
-    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
-    for expected in [
+    let expected = [
         "stepped in turn alongside the others",
         "the median of the step-by-step ratios, their quartiles in brackets",
         "cost per step relative to FLIP, 2 thread(s):",
         "speed-up over 1 thread(s), same rounds:",
-    ] {
-        assert!(stdout.contains(expected), "no '{expected}' in\n{stdout}");
-    }
+    ];
+    let stdout = bench_both_methods_and_thread_counts(&["-i", "-s", "4"], &expected);
     // Four runs, each timed over the three steps after its first.
     assert_eq!(bench_steps(&stdout).len(), 4, "{stdout}");
     assert_eq!(
@@ -330,24 +336,23 @@ fn bench_interleaved_steps_every_run_in_turn_and_pairs_their_steps() {
         let high = rest.split_once(']').unwrap().0;
         assert!(number(low) <= value && value <= number(high), "{line}");
     }
-    assert!(!dir.path().join("out").exists());
 }
 
 #[test]
 fn bench_interleaved_needs_two_steps_and_no_repeat() {
     let (_dir, input) = block_input();
-    fmpm()
-        .args(["bench", "-i", "-s", "1"])
-        .arg(&input)
-        .assert()
-        .code(2)
-        .stderr(contains("--steps of at least 2"));
-    fmpm()
-        .args(["bench", "-i", "-r", "2"])
-        .arg(&input)
-        .assert()
-        .code(2)
-        .stderr(contains("--repeat"));
+    for (options, message) in [
+        (["-i", "-s", "1"], "--steps of at least 2"),
+        (["-i", "-r", "2"], "--repeat"),
+    ] {
+        fmpm()
+            .arg("bench")
+            .args(options)
+            .arg(&input)
+            .assert()
+            .code(2)
+            .stderr(contains(message));
+    }
 }
 
 #[test]

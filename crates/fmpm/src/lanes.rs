@@ -329,15 +329,21 @@ mod quad {
             }
         }
 
-        /// Node `k` of the line: its three components, then a lane to drop.
+        /// Node `k` of the line: its three components, then a lane to drop. Unchecked: with
+        /// the line's width known only at run time, a check per node cost the 3D step 6% of
+        /// its instructions.
+        ///
+        /// # Safety
+        /// `k` is less than the width the line was made with.
         #[inline(always)]
-        pub fn node(self, k: usize) -> F64x4 {
+        pub unsafe fn node(self, k: usize) -> F64x4 {
             match self {
-                LineVectors::Padded(padded) => F64x4::from_array(
-                    *padded[3 * k..]
-                        .first_chunk()
-                        .expect("a padded line holds 3 components per node and one more"),
-                ),
+                LineVectors::Padded(padded) => {
+                    debug_assert!(3 * k + 4 <= padded.len(), "node {k} beyond the line");
+                    // SAFETY: a padded line holds 3 components per node and one more, and k
+                    // is one of its nodes (the caller's contract).
+                    F64x4::from_array(unsafe { *(padded.as_ptr().add(3 * k) as *const [f64; 4]) })
+                }
                 LineVectors::Last(nodes) => {
                     let [x, y, z] = nodes[k];
                     F64x4::from_array([x, y, z, 0.0])
@@ -914,7 +920,8 @@ mod tests {
                 let at_end = first + width == field.len();
                 assert_eq!(matches!(line, LineVectors::Last(_)), at_end);
                 for k in 0..width {
-                    assert_eq!(line.node(k).xyz(), field[first + k]);
+                    // SAFETY: k < width.
+                    assert_eq!(unsafe { line.node(k) }.xyz(), field[first + k]);
                 }
             }
         }

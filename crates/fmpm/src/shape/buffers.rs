@@ -140,13 +140,23 @@ pub struct NodeLine<'a, const W: usize> {
     pub x_mask: u8,
 }
 
-/// The `W` values of a nodal field on the line of nodes that starts at `first`: one bounds
-/// check per line instead of one per node.
+/// The `W` values of a nodal field on the line of nodes that starts at `first`, unchecked:
+/// the fill checks once that every window line lies inside the grid
+/// ([`ShapeBuffers::compute`]), and a check per line cost about 27 instructions per particle
+/// in each 2D FMPM pass and 130 per particle in a 2D FLIP step (cachegrind).
+///
+/// # Safety
+/// `first + W <= field.len()`: true of a line of the step's windows ([`Lines::of`]) on a
+/// field with one value per grid node.
 #[inline(always)]
-pub fn line_nodes<T, const W: usize>(field: &[T], first: usize) -> &[T; W] {
-    field[first..]
-        .first_chunk::<W>()
-        .expect("window lines lie inside the grid")
+pub unsafe fn line_nodes<T, const W: usize>(field: &[T], first: usize) -> &[T; W] {
+    debug_assert!(
+        first + W <= field.len(),
+        "line {first}+{W} outside the grid ({} nodes)",
+        field.len()
+    );
+    // SAFETY: in bounds per the caller's contract.
+    unsafe { &*(field.as_ptr().add(first) as *const [T; W]) }
 }
 
 /// Line access to separable buffers ([`ShapeBuffers::lines`]).
@@ -607,7 +617,12 @@ impl Separable {
         debug_assert_eq!(W, self.width, "W is the window width");
         let rows = p * D::N * W..(p + 1) * D::N * W;
         let s = self.s.as_slice()[rows.clone()].as_chunks::<W>().0;
-        let ds = self.ds.as_slice()[rows].as_chunks::<W>().0;
+        debug_assert_eq!(self.ds.len, self.s.len);
+        // SAFETY: `ds` has the length of `s` (both are made for the same particles and never
+        // resized), whose slicing just checked the range.
+        let ds = unsafe { self.ds.as_slice().get_unchecked(rows) }
+            .as_chunks::<W>()
+            .0;
         (s, ds)
     }
 

@@ -10,7 +10,7 @@ use crate::lanes::{
 };
 use crate::materials::{flatten, IsotropicElastic, Material, PlanarIncrement, PointState};
 use crate::particles::ParticleSet;
-use crate::shape::{with_window_width, Lines, ShapeBuffers, ShapeReads};
+use crate::shape::{line_nodes, with_window_width, Lines, ShapeBuffers, ShapeReads};
 use crate::simulation::Clock;
 use crate::tensor_storage::{
     PlanarDefGrad, PlanarStress, StoredDefGrad, StoredStress, TensorRunsMut,
@@ -59,7 +59,8 @@ fn velocity_gradient_on_lines<D: Dim, const W: usize>(
     let mut l = [[0.0; 3]; 3];
     for line in lines.of::<W>(p) {
         let (mut a, mut b) = (D::Vector::default(), D::Vector::default());
-        let v_line = &velocity[line.first..line.first + W];
+        // SAFETY: a window line, on a nodal field.
+        let v_line = unsafe { line_nodes::<_, W>(velocity, line.first) };
         let (s, ds) = (line.s, line.ds);
         for k in 0..W {
             let v = &v_line[k];
@@ -98,7 +99,8 @@ fn velocity_gradient_3d<D: Dim, const W: usize>(
         let nodes = LineVectors::new(velocity, line.first, width);
         let (s, ds) = (line.s, line.ds);
         for k in 0..width {
-            let v = nodes.node(k);
+            // SAFETY: k < the line's width.
+            let v = unsafe { nodes.node(k) };
             a = a.add_product(v, F64x4::splat(s[k]));
             b = b.add_product(v, F64x4::splat(ds[k]));
         }

@@ -81,7 +81,9 @@ pub(crate) fn full_mass_loop<D: Dim>(
                     let mut w = D::Vector::default();
                     for line in lines.of::<W>(p) {
                         let mut along = D::Vector::default();
-                        let (s, inc_line) = (*line.s, *line_nodes::<_, W>(inc, line.first));
+                        // SAFETY: a window line, on a nodal field.
+                        let inc_line = unsafe { *line_nodes::<_, W>(inc, line.first) };
+                        let s = *line.s;
                         for k in 0..W {
                             axpy::<D>(&mut along, s[k], &inc_line[k]);
                         }
@@ -213,7 +215,8 @@ impl<D: Dim> FourLaneLoop<'_, D> {
             let mut w = F64x4::splat(0.0);
             for line in lines.of::<W>(p) {
                 let mut along = F64x4::splat(0.0);
-                let (s, inc_line) = (*line.s, line_nodes::<_, W>(inc4, line.first));
+                // SAFETY: a window line, on a nodal field.
+                let (s, inc_line) = (*line.s, unsafe { line_nodes::<_, W>(inc4, line.first) });
                 for k in 0..W {
                     along = along.add_product(F64x4::splat(s[k]), F64x4::from_array(inc_line[k]));
                 }

@@ -424,10 +424,13 @@ fn gather_on_lines<D: Dim, const W: usize>(
 ) -> (D::Vector, D::Vector) {
     let (mut sv, mut sa) = (D::Vector::default(), D::Vector::default());
     for line in lines.of::<W>(p) {
-        let (v_line, a_line) = (
-            line_nodes::<_, W>(vel, line.first),
-            line_nodes::<_, W>(acc, line.first),
-        );
+        // SAFETY: a window line, on nodal fields.
+        let (v_line, a_line) = unsafe {
+            (
+                line_nodes::<_, W>(vel, line.first),
+                line_nodes::<_, W>(acc, line.first),
+            )
+        };
         for k in 0..W {
             let s = line.s[k] * line.syz;
             for c in 0..D::N {
@@ -456,8 +459,10 @@ fn gather_3d<D: Dim, const W: usize>(
         let a_line = LineVectors::new(acc, line.first, width);
         for k in 0..width {
             let s = F64x4::splat(line.s[k] * line.syz);
-            sv = sv.add_product(s, v_line.node(k));
-            sa = sa.add_product(s, a_line.node(k));
+            // SAFETY: k < the lines' width.
+            let (v, a) = unsafe { (v_line.node(k), a_line.node(k)) };
+            sv = sv.add_product(s, v);
+            sa = sa.add_product(s, a);
         }
     }
     (sv.xyz(), sa.xyz())

@@ -177,14 +177,16 @@ impl<'a, D: Dim> Lines<'a, D> {
     #[inline(always)]
     pub fn window(&self, p: usize) -> Window<'a> {
         let sep = self.separable;
-        let (y, z) = sep.line_ranges::<D>(p);
+        sep.check_particle::<D>(p);
+        let (base, mask) = sep.base_and_masks(p);
+        let (y, z) = line_ranges::<D>(mask);
         Window {
-            base: sep.base[p] as usize,
+            base,
             y,
             z,
             s: &sep.s.as_slice()[sep.rows_of::<D>(p)],
             width: sep.width,
-            x_mask: sep.included[p][0],
+            x_mask: mask[0],
         }
     }
 
@@ -207,18 +209,19 @@ impl<'a, D: Dim> Lines<'a, D> {
     #[inline(always)]
     pub fn of<const W: usize>(&self, p: usize) -> LinesOf<'a, D, W> {
         let sep = self.separable;
-        let (y, z) = sep.line_ranges::<D>(p);
         let (s, ds) = sep.rows::<D, W>(p);
+        let (base, mask) = sep.base_and_masks(p);
+        let (y, z) = line_ranges::<D>(mask);
         let mut lines = LinesOf {
             separable: sep,
             s,
             ds,
-            base: sep.base[p] as usize,
+            base,
             iy: y.start,
             iz: if y.is_empty() { z.end } else { z.start },
             y,
             z_end: z.end,
-            x_mask: sep.included[p][0],
+            x_mask: mask[0],
             plane: PlaneOfLines::default(),
             _dim: std::marker::PhantomData,
         };
@@ -602,6 +605,25 @@ fn domain_of<D: Dim>(particles: &ParticleSet<D>, p: usize) -> ParticleDomain<'_,
     }
 }
 
+/// The included lines along y and z (z: `0..1` in 2D) of a window with inclusion masks
+/// `mask`.
+///
+/// Lines run over the included y and z nodes only, while each line runs over the whole
+/// window width in x: a zero-weight node costs a full nodal update, and a particle n per
+/// cell includes the third node per axis about half the time, so the fixed width on every
+/// axis would visit 27 nodes in 3D where 19 on average carry weight. The x loop keeps its
+/// fixed trip count, which the processor predicts.
+#[inline(always)]
+fn line_ranges<D: Dim>(mask: [u8; 4]) -> (Range<usize>, Range<usize>) {
+    let range = |m: u8| m.trailing_zeros() as usize..(8 - m.leading_zeros()) as usize;
+    let z = if D::N == 3 {
+        range(mask[2 % D::N])
+    } else {
+        0..1
+    };
+    (range(mask[1]), z)
+}
+
 impl Separable {
     /// Where particle `p`'s axis rows lie in `s` and `ds`.
     #[inline(always)]
@@ -615,34 +637,45 @@ impl Separable {
     #[inline(always)]
     fn rows<D: Dim, const W: usize>(&self, p: usize) -> (&[[f64; W]], &[[f64; W]]) {
         debug_assert_eq!(W, self.width, "W is the window width");
+        self.check_particle::<D>(p);
         let rows = p * D::N * W..(p + 1) * D::N * W;
-        let s = self.s.as_slice()[rows.clone()].as_chunks::<W>().0;
-        debug_assert_eq!(self.ds.len, self.s.len);
-        // SAFETY: `ds` has the length of `s` (both are made for the same particles and never
-        // resized), whose slicing just checked the range.
-        let ds = unsafe { self.ds.as_slice().get_unchecked(rows) }
-            .as_chunks::<W>()
-            .0;
-        (s, ds)
+        // SAFETY: p is one of the particles (checked), whose D::N rows of W values each lie
+        // in both arrays.
+        let (s, ds) = unsafe {
+            (
+                self.s.as_slice().get_unchecked(rows.clone()),
+                self.ds.as_slice().get_unchecked(rows),
+            )
+        };
+        (s.as_chunks::<W>().0, ds.as_chunks::<W>().0)
     }
 
-    /// The included lines of particle `p`'s window along y and z (z: `0..1` in 2D).
-    ///
-    /// Lines run over the included y and z nodes only, while each line runs over the whole
-    /// window width in x: a zero-weight node costs a full nodal update, and a particle n per
-    /// cell includes the third node per axis about half the time, so the fixed width on every
-    /// axis would visit 27 nodes in 3D where 19 on average carry weight. The x loop keeps its
-    /// fixed trip count, which the processor predicts.
+    /// Panics unless `p` is one of the particles. The per-particle arrays (window starts,
+    /// inclusion masks, s and ds rows) are made together for the same particles and never
+    /// resized, so that one check covers every read of `p`'s entries: a check per array cost
+    /// about 25 instructions per particle in a 2D FLIP step, 50 in 3D (cachegrind).
     #[inline(always)]
-    fn line_ranges<D: Dim>(&self, p: usize) -> (Range<usize>, Range<usize>) {
-        let range = |m: u8| m.trailing_zeros() as usize..(8 - m.leading_zeros()) as usize;
-        let mask = self.included[p];
-        let z = if D::N == 3 {
-            range(mask[2 % D::N])
-        } else {
-            0..1
-        };
-        (range(mask[1]), z)
+    fn check_particle<D: Dim>(&self, p: usize) {
+        assert!(p < self.base.len(), "particle {p} beyond the shape buffers");
+        debug_assert!(
+            self.included.len() == self.base.len()
+                && self.s.len == self.base.len() * D::N * self.width
+                && self.ds.len == self.s.len
+        );
+    }
+
+    /// Particle `p`'s window start and inclusion masks; `p` must have passed
+    /// [`Self::check_particle`].
+    #[inline(always)]
+    fn base_and_masks(&self, p: usize) -> (usize, [u8; 4]) {
+        debug_assert!(p < self.base.len());
+        // SAFETY: checked by the caller (`check_particle`); both arrays hold every particle.
+        unsafe {
+            (
+                *self.base.get_unchecked(p) as usize,
+                *self.included.get_unchecked(p),
+            )
+        }
     }
 
     /// Dispatches on the window width once per particle (always the same branch), so that each

@@ -178,7 +178,8 @@ impl<'a, D: Dim> Lines<'a, D> {
     pub fn window(&self, p: usize) -> Window<'a> {
         let sep = self.separable;
         sep.check_particle::<D>(p);
-        let (base, mask) = sep.base_and_masks(p);
+        // SAFETY: just checked.
+        let (base, mask) = unsafe { sep.base_and_masks(p) };
         let (y, z) = line_ranges::<D>(mask);
         Window {
             base,
@@ -210,7 +211,8 @@ impl<'a, D: Dim> Lines<'a, D> {
     pub fn of<const W: usize>(&self, p: usize) -> LinesOf<'a, D, W> {
         let sep = self.separable;
         let (s, ds) = sep.rows::<D, W>(p);
-        let (base, mask) = sep.base_and_masks(p);
+        // SAFETY: `rows` checked p.
+        let (base, mask) = unsafe { sep.base_and_masks(p) };
         let (y, z) = line_ranges::<D>(mask);
         let mut lines = LinesOf {
             separable: sep,
@@ -636,11 +638,11 @@ impl Separable {
     /// `self.width`: another `W` reads other particles' rows).
     #[inline(always)]
     fn rows<D: Dim, const W: usize>(&self, p: usize) -> (&[[f64; W]], &[[f64; W]]) {
-        debug_assert_eq!(W, self.width, "W is the window width");
+        assert_eq!(W, self.width, "W is the window width");
         self.check_particle::<D>(p);
         let rows = p * D::N * W..(p + 1) * D::N * W;
-        // SAFETY: p is one of the particles (checked), whose D::N rows of W values each lie
-        // in both arrays.
+        // SAFETY: p is one of the particles and W the width (both checked): p's D::N rows of
+        // W values lie in both arrays.
         let (s, ds) = unsafe {
             (
                 self.s.as_slice().get_unchecked(rows.clone()),
@@ -664,12 +666,14 @@ impl Separable {
         );
     }
 
-    /// Particle `p`'s window start and inclusion masks; `p` must have passed
-    /// [`Self::check_particle`].
+    /// Particle `p`'s window start and inclusion masks, unchecked.
+    ///
+    /// # Safety
+    /// `p` is one of the particles (as [`Self::check_particle`] asserts).
     #[inline(always)]
-    fn base_and_masks(&self, p: usize) -> (usize, [u8; 4]) {
+    unsafe fn base_and_masks(&self, p: usize) -> (usize, [u8; 4]) {
         debug_assert!(p < self.base.len());
-        // SAFETY: checked by the caller (`check_particle`); both arrays hold every particle.
+        // SAFETY: p is one of the particles (the caller's contract), which both arrays hold.
         unsafe {
             (
                 *self.base.get_unchecked(p) as usize,

@@ -70,6 +70,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), Failure> {
             })
         })
         .collect();
+    // runs[i] fills timings[i]: the same order.
     let runs: Vec<Run> = pools
         .iter()
         .flat_map(|pool| models.iter().map(move |model| Run { pool, model }))

@@ -191,16 +191,6 @@ impl<'a, D: Dim> Lines<'a, D> {
         }
     }
 
-    /// Particle `p`'s x weights and derivatives (every line's `s` and `ds`), copied: a stage
-    /// that writes nodal values line by line keeps them in registers across its lines, where
-    /// through the lines' references the compiler reloads them after every nodal store (it
-    /// cannot tell that the store leaves the shape buffers alone). `W` is the window width.
-    #[inline(always)]
-    pub fn x_row<const W: usize>(&self, p: usize) -> ([f64; W], [f64; W]) {
-        let (s, ds) = self.separable.rows::<D, W>(p);
-        (s[0], ds[0])
-    }
-
     /// The x lines of particle `p`'s window, in the node order of [`ShapeBuffers::visit`];
     /// `W` is the window width (callers dispatch on [`Self::width`] with `with_window_width!`).
     ///
@@ -298,6 +288,15 @@ struct PlaneOfLines {
 }
 
 impl<'a, D: Dim, const W: usize> LinesOf<'a, D, W> {
+    /// The particle's x weights and derivatives (every line's `s` and `ds`), copied: a stage
+    /// that writes nodal values line by line keeps them in registers across its lines, where
+    /// through the lines' references the compiler reloads them after every nodal store (it
+    /// cannot tell that the store leaves the shape buffers alone).
+    #[inline(always)]
+    pub fn x_row(&self) -> ([f64; W], [f64; W]) {
+        (self.s[0], self.ds[0])
+    }
+
     /// Sets up the first plane (3D).
     #[inline(always)]
     fn start_3d(&mut self) {

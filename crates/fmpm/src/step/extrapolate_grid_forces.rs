@@ -47,8 +47,9 @@ pub fn extrapolate_grid_forces<D: Dim>(
             with_window_width!(lines.width(), W => plan.for_each_prefetching(ahead, |p| {
                 let force = force.local();
                 let (sigma, fp) = loads(p);
-                let (s, ds) = lines.x_row::<W>(p);
-                for line in lines.of::<W>(p) {
+                let lines_p = lines.of::<W>(p);
+                let (s, ds) = lines_p.x_row();
+                for line in lines_p {
                     let (mut pk, mut qk) = (D::Vector::default(), D::Vector::default());
                     for a in 0..D::N {
                         pk[a] = sigma[a][0] * line.syz;

@@ -181,8 +181,9 @@ pub(crate) fn scatter_on_lines<D: Dim, const W: usize>(
 ) {
     let momentum = momentum.local();
     let mass_and_active = mass_and_active.map(|(m, a)| (m.local(), a.local()));
-    let (s, _) = lines.x_row::<W>(p);
-    for line in lines.of::<W>(p) {
+    let lines_p = lines.of::<W>(p);
+    let (s, _) = lines_p.x_row();
+    for line in lines_p {
         // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
         let p_line = unsafe { momentum.get_line::<W>(line.first) };
         let mut p_new = *p_line;
@@ -226,8 +227,9 @@ fn scatter_four_lanes<D: Dim, const W: usize>(
     }
     v[3] = if active.is_some() { 1.0 } else { 0.0 };
     let v = F64x4::from_array(v);
-    let (s, _) = lines.x_row::<W>(p);
-    for line in lines.of::<W>(p) {
+    let lines_p = lines.of::<W>(p);
+    let (s, _) = lines_p.x_row();
+    for line in lines_p {
         // SAFETY: the scatter plan keeps concurrently visited particles node-disjoint.
         let line_sums = unsafe { sums.get_line::<W>(line.first) };
         for k in 0..W {

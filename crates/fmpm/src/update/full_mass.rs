@@ -78,8 +78,9 @@ pub(crate) fn full_mass_loop<D: Dim>(
             Some(lines) => {
                 with_window_width!(lines.width(), W => plan.for_each_prefetching(ahead, |p| {
                     let q = q.local();
+                    let lines_p = lines.of::<W>(p);
                     let mut w = D::Vector::default();
-                    for line in lines.of::<W>(p) {
+                    for line in lines_p.clone() {
                         let mut along = D::Vector::default();
                         // SAFETY: a window line, on a nodal field.
                         let inc_line = unsafe { *line_nodes::<_, W>(inc, line.first) };
@@ -90,8 +91,8 @@ pub(crate) fn full_mass_loop<D: Dim>(
                         axpy::<D>(&mut w, line.syz, &along);
                     }
                     let m_p = particle_mass[p];
-                    let (s, _) = lines.x_row::<W>(p);
-                    for line in lines.of::<W>(p) {
+                    let (s, _) = lines_p.x_row();
+                    for line in lines_p {
                         let mut line_w = w;
                         for c in 0..D::N {
                             line_w[c] *= m_p * line.syz;
@@ -212,8 +213,9 @@ impl<D: Dim> FourLaneLoop<'_, D> {
         };
         with_window_width!(lines.width(), W => self.plan.for_each_prefetching(ahead, |p| {
             let q = q.local();
+            let lines_p = lines.of::<W>(p);
             let mut w = F64x4::splat(0.0);
-            for line in lines.of::<W>(p) {
+            for line in lines_p.clone() {
                 let mut along = F64x4::splat(0.0);
                 // SAFETY: a window line, on a nodal field.
                 let (s, inc_line) = (*line.s, unsafe { line_nodes::<_, W>(inc4, line.first) });
@@ -223,8 +225,8 @@ impl<D: Dim> FourLaneLoop<'_, D> {
                 w = w.add_product(F64x4::splat(line.syz), along);
             }
             let m_p = mass[p];
-            let (s, _) = lines.x_row::<W>(p);
-            for line in lines.of::<W>(p) {
+            let (s, _) = lines_p.x_row();
+            for line in lines_p {
                 let line_w = w * F64x4::splat(m_p * line.syz);
                 // SAFETY: the plan keeps concurrently visited particles node-disjoint.
                 let q_line = unsafe { q.get_line::<W>(line.first) };

@@ -118,7 +118,7 @@ pub(crate) fn mat_mul<L: Lanes>(a: &[L; 9], b: &[L; 9]) -> [L; 9] {
 /// Written out because the compiler's lowering of [`mat_mul`] in the 3D strain pass, once the
 /// pass no longer carried the 2D branch, read F with a 512-bit permute (64 bytes from a
 /// 72-byte record): with that one instruction the 3D strain passes measured 10% slower, with
-/// these 256-bit rows as fast as before (`docs/performance.md`, tenth sitting).
+/// these 256-bit rows as fast as before (`docs/performance-history.md`, tenth sitting).
 #[inline(always)]
 pub(crate) fn advance_def_grad(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
     let row = |r: usize| F64x4::from_array([b[3 * r], b[3 * r + 1], b[3 * r + 2], 0.0]);

@@ -24,9 +24,11 @@
 //! Where it pays: in 2D a uGIMP half stencil is 3 rows of 64 bytes, fewer bytes than the shape
 //! rows of the ~4 particles per active node that a particle pass reads, and one product costs
 //! about a third of a particle pass; the assembly (54 products per particle, in 18 row
-//! additions) about two. In 3D a row is 125
-//! values (1.6 kB per node with the padding), more than the particles' shape data it replaces,
-//! and the product measured slower than the particle pass: 3D keeps the particle form.
+//! additions) about two. In 3D a stencil is 125 values (13 upper rows, 832 bytes per node),
+//! more than the shape rows of the particles it replaces, and its lower half lies a z-plane
+//! away: measured, the assembly cost 3.7 particle passes and each product as much as the
+//! particle pass (`docs/performance.md`, "What an FMPM order costs"): 3D keeps the particle
+//! form.
 
 use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
@@ -55,11 +57,11 @@ fn loops_per_step(update: ParticleUpdate, strain_update: StrainUpdate) -> usize 
 /// True when assembling M̃ once costs less than the particle passes it replaces on a `dims`-D
 /// step with windows of `width` nodes: (order − 1) per loop ([`loops_per_step`]).
 ///
-/// From the benchmark cases (`docs/performance.md`, side by side): in 2D with uGIMP 4 passes
-/// pay (FMPM(3), USAVG+: 6 passes, −10% a step) and 3 do not (FMPM(2): break-even since the
-/// products prefetch their rows, +7.5% before); with B2GIMP's 4-node windows 6 pay (FMPM(3):
-/// −8%; +15% before the prefetch) and 3 do not (FMPM(2): +3%). 3D never pays (see the module
-/// notes).
+/// From the benchmark cases (`docs/performance-history.md`, side by side): in 2D with uGIMP
+/// 4 passes pay (FMPM(3), USAVG+: 6 passes, −10% a step) and 3 do not (FMPM(2): break-even
+/// since the products prefetch their rows, +7.5% before); with B2GIMP's 4-node windows 6 pay
+/// (FMPM(3): −8%; +15% before the prefetch) and 3 do not (FMPM(2): +3%). 3D never pays (see
+/// the module notes).
 pub(crate) fn pays(
     dims: usize,
     width: usize,

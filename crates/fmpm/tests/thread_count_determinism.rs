@@ -1,6 +1,6 @@
 //! The same results for any thread count: an impact run with 1, 2 and 3 worker threads must
 //! leave every particle bit-for-bit identical (positions, velocities, stresses, F, energies),
-//! for FLIP and for FMPM(3), in 2D and 3D. The scatters to the grid follow a fixed tile order
+//! for FLIP and FMPM, in 2D and 3D. The scatters to the grid follow a fixed tile order
 //! (`fmpm::scatter`) and every other stage is per particle or per node.
 
 mod common;
@@ -135,6 +135,19 @@ fn fmpm_results_are_identical_for_one_two_and_three_threads_in_2d() {
 #[test]
 fn flip_results_are_identical_for_one_two_and_three_threads_in_3d() {
     check::<D3>(ParticleUpdate::Flip);
+}
+
+#[test]
+fn fmpm_results_are_identical_for_one_two_and_three_threads_in_3d() {
+    // FMPM(2) runs the loop through the particles, FMPM(4) with the assembled consistent mass
+    // matrix, whose 3D products run in slabs of z-planes.
+    for order in [2, 4] {
+        let update = ParticleUpdate::Fmpm { order };
+        let model = impact_model(3, update, 20.0);
+        let sim = Simulation::<D3>::new(&model).unwrap();
+        assert_eq!(sim.scratch.consistent_mass.is_some(), order == 4);
+        check_model::<D3>(&model, update);
+    }
 }
 
 #[test]

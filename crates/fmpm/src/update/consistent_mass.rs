@@ -12,23 +12,23 @@
 //! each axis, so each active node keeps a dense stencil: (2W − 1)^(D−1) rows (the y and z
 //! offsets) of the 2W − 1 values of the x offsets. M̃ is symmetric, so a node keeps only the
 //! upper half of its stencil, the rows of the offsets at or after (0, 0) in (z, y) order, each
-//! in one 64-byte [`StencilRow`] that the assembly updates whole; the product reads a lower
-//! row's entries from the upper rows of the neighbours they couple with (M̃_ij = M̃_ji),
-//! stored a row or two of nodes before and so still in cache. Against whole stencils that
-//! takes a third of the assembly's additions and 40% of the bytes the products stream, which
-//! bound them. In exact arithmetic the product equals the particles' form; in floating point its sums run in
-//! another order, so the two agree to rounding (the tests hold them to 1e-12 relative), and
-//! each is deterministic for any thread count: the assembly follows the scatter plan, the
-//! product sums each node's stencil in one fixed order.
+//! in one 64-byte [`StencilRow`] that the assembly updates whole. In 2D the product reads a
+//! lower row's entries from the upper rows of the neighbours they couple with (M̃_ij = M̃_ji),
+//! stored a row or two of nodes before and so still in cache; in 3D those neighbours lie up to
+//! W − 1 z-planes away, so each node adds its upper entries' transposed products to its
+//! neighbours instead ([`symmetric`]). Against whole stencils that takes a third of the
+//! assembly's additions and 40% of the bytes the products stream. In exact arithmetic the
+//! product equals the particles' form; in floating point its sums run in another order, so the
+//! two agree to rounding (the tests hold them to 1e-12 relative), and each is deterministic for
+//! any thread count: the assembly follows the scatter plan, and the products sum in an order
+//! fixed by the grid.
 //!
 //! Where it pays: in 2D a uGIMP half stencil is 3 rows of 64 bytes, fewer bytes than the shape
 //! rows of the ~4 particles per active node that a particle pass reads, and one product costs
 //! about a third of a particle pass; the assembly (54 products per particle, in 18 row
-//! additions) about two. In 3D a stencil is 125 values (13 upper rows, 832 bytes per node),
-//! more than the shape rows of the particles it replaces, and its lower half lies a z-plane
-//! away: measured, the assembly cost 3.7 particle passes and each product as much as the
-//! particle pass (`docs/performance.md`, "What an FMPM order costs"): 3D keeps the particle
-//! form.
+//! additions) about two. In 3D a uGIMP half stencil is 13 rows (832 bytes per node); measured
+//! on the benchmark case (`docs/performance.md`, "What an FMPM order costs"), the assembly
+//! costs 2.5 to 3.6 particle passes and a product 0.4 to 0.46 of one.
 
 use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
@@ -39,6 +39,9 @@ use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::{with_window_width, Lines, ShapeBuffers, ShapeReads};
 use rayon::prelude::*;
+use symmetric::{FourLaneFields, Slabs};
+
+mod symmetric;
 
 /// The loops a step runs with particle update `update` (order above 1) and strain update
 /// `strain_update`: one in the particle update, and for FMPM one in each strain pass that
@@ -60,8 +63,10 @@ fn loops_per_step(update: ParticleUpdate, strain_update: StrainUpdate) -> usize 
 /// From the benchmark cases (`docs/performance-history.md`, side by side): in 2D with uGIMP
 /// 4 passes pay (FMPM(3), USAVG+: 6 passes, −10% a step) and 3 do not (FMPM(2): break-even
 /// since the products prefetch their rows, +7.5% before); with B2GIMP's 4-node windows 6 pay
-/// (FMPM(3): −8%; +15% before the prefetch) and 3 do not (FMPM(2): +3%). 3D never pays (see
-/// the module notes).
+/// (FMPM(3): −8%; +15% before the prefetch) and 3 do not (FMPM(2): +3%). In 3D with windows
+/// of up to 3 nodes 9 pay (FMPM(4): −7% a step in the VM's fast phases, −15% in its slow
+/// ones) and 6 do not in every phase (FMPM(3): +3% and −7%); 4-node windows in 3D were not
+/// measured.
 pub(crate) fn pays(
     dims: usize,
     width: usize,
@@ -72,6 +77,7 @@ pub(crate) fn pays(
     match (dims, width) {
         (2, ..=3) => passes >= 4,
         (2, _) => passes >= 6,
+        (3, ..=3) => passes >= 9,
         _ => false,
     }
 }
@@ -151,8 +157,13 @@ pub struct ConsistentMass<D: Dim> {
     upper: Vec<StencilRow>,
     /// Nodes of padding before and after the increments: the farthest stencil offset.
     halo: usize,
-    /// The current and the next increment, node i at `halo + i`, zero off the active nodes.
+    /// The current and the next increment, node i at `halo + i`, zero off the active nodes
+    /// (2D; empty in 3D).
     padded: [Vec<D::Vector>; 2],
+    /// 3D: the increments and the products' sums, four lanes per node, padded likewise.
+    four_lane: FourLaneFields,
+    /// 3D: the active runs in slabs of z-planes, for the products' symmetric form.
+    slabs: Slabs,
     /// True from the assembly to the end of the step.
     assembled: bool,
 }
@@ -170,7 +181,16 @@ impl<D: Dim> ConsistentMass<D> {
             run_rank: Vec::new(),
             upper: Vec::new(),
             halo,
-            padded: std::array::from_fn(|_| vec![D::Vector::default(); nodes + 2 * halo]),
+            padded: std::array::from_fn(|_| {
+                let len = if D::N == 3 { 0 } else { nodes + 2 * halo };
+                vec![D::Vector::default(); len]
+            }),
+            four_lane: if D::N == 3 {
+                FourLaneFields::new(nodes + 2 * halo)
+            } else {
+                FourLaneFields::default()
+            },
+            slabs: Slabs::default(),
             assembled: false,
         }
     }
@@ -180,6 +200,7 @@ impl<D: Dim> ConsistentMass<D> {
         std::mem::size_of_val(&self.rank[..])
             + self.upper.capacity() * size_of::<StencilRow>()
             + 2 * std::mem::size_of_val(&self.padded[0][..])
+            + self.four_lane.memory_bytes()
     }
 
     /// Forgets the matrix (a new step's shape functions are coming).
@@ -242,6 +263,9 @@ impl<D: Dim> ConsistentMass<D> {
         with_window_width!(self.width, W => plan.for_each_prefetching(ahead, |p| {
             add_particle::<D, W>(&lines, p, particle_mass[p], rank, stride, &rows)
         }));
+        if D::N == 3 {
+            (self.slabs).rebuild(runs, &self.run_rank, self.width, self.stride);
+        }
         self.assembled = true;
     }
 
@@ -257,6 +281,9 @@ impl<D: Dim> ConsistentMass<D> {
         increment: &[D::Vector],
         reaction_dt: Option<f64>,
     ) {
+        if D::N == 3 {
+            return self.run_loop_3d(order, nodes, bcs, total, increment, reaction_dt);
+        }
         let (h, n) = (self.halo, nodes.mass.len());
         let runs = &nodes.active_runs;
         runs.update(&mut self.padded[0][h..h + n], |i, dv| *dv = increment[i]);
@@ -499,6 +526,7 @@ mod tests {
                 .iter()
                 .flatten()
                 .all(|v| *v == D::Vector::default()));
+            assert!(m.four_lane.is_zero());
         }
         let mut out: Vec<f64> = scratch
             .velocity
@@ -617,7 +645,11 @@ mod tests {
         assert!(pays(2, 4, fmpm(3), UsavgPlus));
         assert!(!pays(2, 4, xpic(6), UsavgPlus));
         assert!(pays(2, 4, xpic(7), UsavgPlus));
-        assert!(!pays(3, 3, fmpm(8), UsavgPlus));
+        // 3D uGIMP: from FMPM(4) (9 passes); 4-node windows keep the particles.
+        assert!(!pays(3, 3, fmpm(3), UsavgPlus));
+        assert!(pays(3, 3, fmpm(4), UsavgPlus));
+        assert!(!pays(3, 3, fmpm(4), UsavgMinus));
+        assert!(!pays(3, 4, fmpm(8), UsavgPlus));
         assert!(!pays(2, 3, ParticleUpdate::Flip, UsavgPlus));
     }
 }

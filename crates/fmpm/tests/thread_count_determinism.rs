@@ -137,16 +137,32 @@ fn flip_results_are_identical_for_one_two_and_three_threads_in_3d() {
     check::<D3>(ParticleUpdate::Flip);
 }
 
+/// FMPM(`order`) on the impact model, which assembles the consistent mass matrix exactly when
+/// `matrix` says, after `check_grid` has looked at the simulation.
+fn check_fmpm<D: Dim>(
+    height: f64,
+    order: usize,
+    matrix: bool,
+    check_grid: impl Fn(&Simulation<D>),
+) {
+    let update = ParticleUpdate::Fmpm { order };
+    let model = impact_model(D::N, update, height);
+    let sim = Simulation::<D>::new(&model).unwrap();
+    check_grid(&sim);
+    assert_eq!(
+        sim.scratch.consistent_mass.is_some(),
+        matrix,
+        "FMPM({order})"
+    );
+    check_model::<D>(&model, update);
+}
+
 #[test]
 fn fmpm_results_are_identical_for_one_two_and_three_threads_in_3d() {
     // FMPM(2) runs the loop through the particles, FMPM(4) with the assembled consistent mass
     // matrix, whose 3D products run in slabs of z-planes.
     for order in [2, 4] {
-        let update = ParticleUpdate::Fmpm { order };
-        let model = impact_model(3, update, 20.0);
-        let sim = Simulation::<D3>::new(&model).unwrap();
-        assert_eq!(sim.scratch.consistent_mass.is_some(), order == 4);
-        check_model::<D3>(&model, update);
+        check_fmpm::<D3>(20.0, order, order == 4, |_| {});
     }
 }
 
@@ -156,14 +172,11 @@ fn results_are_identical_for_one_two_and_three_threads_with_tiles_spanning_the_g
     // FMPM(2) runs the loop through the particles, FMPM(3) with the assembled consistent
     // mass matrix (`fmpm::update::ConsistentMass`): both scatter in the plan's order.
     for order in [2, 3] {
-        let update = ParticleUpdate::Fmpm { order };
-        let model = impact_model(2, update, 44.0);
-        let sim = Simulation::<D2>::new(&model).unwrap();
-        assert!(
-            sim.grid.cells[1].div_ceil(TILE).div_ceil(2) >= MIN_STRIPS_PER_COLOUR,
-            "the grid is too short for tiles that span it"
-        );
-        assert_eq!(sim.scratch.consistent_mass.is_some(), order == 3);
-        check_model::<D2>(&model, update);
+        check_fmpm::<D2>(44.0, order, order == 3, |sim| {
+            assert!(
+                sim.grid.cells[1].div_ceil(TILE).div_ceil(2) >= MIN_STRIPS_PER_COLOUR,
+                "the grid is too short for tiles that span it"
+            );
+        });
     }
 }

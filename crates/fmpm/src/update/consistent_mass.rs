@@ -30,6 +30,7 @@
 //! on the benchmark case (`docs/performance.md`, "What an FMPM order costs"), the assembly
 //! costs 2.5 to 3.6 particle passes and a product 0.4 to 0.46 of one.
 
+use super::full_mass::FourLaneOrders;
 use crate::bcs::GridBcs;
 use crate::dim::{axpy, Dim};
 use crate::grid::{NodalFields, RUNS_PER_TASK};
@@ -39,7 +40,7 @@ use crate::prefetch::prefetch;
 use crate::scatter::{Disjoint, ScatterPlan};
 use crate::shape::{with_window_width, Lines, ShapeBuffers, ShapeReads};
 use rayon::prelude::*;
-use symmetric::{FourLaneFields, Slabs};
+use symmetric::{FourLaneFields, Slabs, SymmetricProducts};
 
 mod symmetric;
 
@@ -264,7 +265,8 @@ impl<D: Dim> ConsistentMass<D> {
             add_particle::<D, W>(&lines, p, particle_mass[p], rank, stride, &rows)
         }));
         if D::N == 3 {
-            (self.slabs).rebuild(runs, &self.run_rank, self.width, self.stride);
+            self.slabs
+                .rebuild(runs, &self.run_rank, self.width, self.stride);
         }
         self.assembled = true;
     }
@@ -282,7 +284,22 @@ impl<D: Dim> ConsistentMass<D> {
         reaction_dt: Option<f64>,
     ) {
         if D::N == 3 {
-            return self.run_loop_3d(order, nodes, bcs, total, increment, reaction_dt);
+            let (fields, slabs, width) = (&mut self.four_lane, &self.slabs, self.width);
+            let orders = FourLaneOrders {
+                increment: &mut fields.increment,
+                correction: &mut fields.q,
+                offset: self.halo,
+            };
+            let (upper, stride, halo) = (&self.upper[..], self.stride, self.halo);
+            return orders.run(order, nodes, bcs, total, increment, reaction_dt, |dv, q| {
+                let products = SymmetricProducts {
+                    upper,
+                    stride,
+                    halo,
+                    current: dv,
+                };
+                with_window_width!(width, W => products.add::<W>(slabs, q));
+            });
         }
         let (h, n) = (self.halo, nodes.mass.len());
         let runs = &nodes.active_runs;

@@ -142,6 +142,69 @@ pub(crate) fn full_mass_loop<D: Dim>(
     }
 }
 
+/// A loop's increment and correction as four lanes per node (the fourth zero), node i at
+/// `offset + i`, zero on entry and left zero: the fields of the 3D loop through the particles
+/// ([`FourLaneLoop`]) and of the 3D products on the assembled matrix (padded by its halo).
+pub(super) struct FourLaneOrders<'a> {
+    pub increment: &'a mut [[f64; 4]],
+    pub correction: &'a mut [[f64; 4]],
+    pub offset: usize,
+}
+
+impl FourLaneOrders<'_> {
+    /// Orders 2..=`order` of [`full_mass_loop`]'s recursion, with `add_correction(Δv, q)`
+    /// adding M̃ Δv to q (both whole fields, node i at `offset + i`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn run<D: Dim>(
+        self,
+        order: usize,
+        nodes: &NodalFields<D>,
+        bcs: &mut GridBcs,
+        total: &mut [D::Vector],
+        increment: &[D::Vector],
+        reaction_dt: Option<f64>,
+        mut add_correction: impl FnMut(&[[f64; 4]], &mut [[f64; 4]]),
+    ) {
+        let (runs, nodal) = (
+            &nodes.active_runs,
+            self.offset..self.offset + nodes.mass.len(),
+        );
+        let (inc4, q4) = (self.increment, self.correction);
+        runs.update(&mut inc4[nodal.clone()], |i, dv| {
+            for c in 0..D::N {
+                dv[c] = increment[i][c];
+            }
+        });
+        for order_k in 2..=order {
+            add_correction(inc4, q4);
+            let add_previous = order_k > 2;
+            let (dv4, q4) = (&mut inc4[nodal.clone()], &mut q4[nodal.clone()]);
+            runs.update3(total, dv4, q4, |i, t, dv, q_i| {
+                if add_previous {
+                    for c in 0..D::N {
+                        t[c] += dv[c];
+                    }
+                }
+                if nodes.mass[i] != 0.0 {
+                    let s = -1.0 / nodes.mass[i];
+                    for c in 0..4 {
+                        dv[c] += s * q_i[c];
+                    }
+                }
+                *q_i = [0.0; 4];
+            });
+            bcs.zero_increment(nodes, dv4, reaction_dt);
+        }
+        let inc4 = &mut inc4[nodal];
+        runs.update(total, |i, t| {
+            for c in 0..D::N {
+                t[c] += inc4[i][c];
+            }
+        });
+        runs.fill(inc4, [0.0; 4]);
+    }
+}
+
 /// The loop in 3D on separable windows with the increments and corrections held as four
 /// lanes per node: each node's vector is one 256-bit value in the gather and in the scatter's
 /// read-modify-write, where three-component vectors compile to a two-lane and a one-lane
@@ -169,38 +232,20 @@ impl<D: Dim> FourLaneLoop<'_, D> {
         q4: &mut [[f64; 4]],
         reaction_dt: Option<f64>,
     ) {
-        let (nodes, runs) = (self.nodes, &self.nodes.active_runs);
-        runs.update(inc4, |i, dv| {
-            for c in 0..D::N {
-                dv[c] = increment[i][c];
-            }
-        });
-        for order_k in 2..=order {
-            self.particle_pass(inc4, q4);
-            let add_previous = order_k > 2;
-            runs.update3(total, inc4, q4, |i, t, dv, q_i| {
-                if add_previous {
-                    for c in 0..D::N {
-                        t[c] += dv[c];
-                    }
-                }
-                if nodes.mass[i] != 0.0 {
-                    let s = -1.0 / nodes.mass[i];
-                    for c in 0..4 {
-                        dv[c] += s * q_i[c];
-                    }
-                }
-                *q_i = [0.0; 4];
-            });
-            bcs.zero_increment(nodes, inc4, reaction_dt);
-        }
-        let inc4: &mut [[f64; 4]] = inc4;
-        runs.update(total, |i, t| {
-            for c in 0..D::N {
-                t[c] += inc4[i][c];
-            }
-        });
-        runs.fill(inc4, [0.0; 4]);
+        let loop_fields = FourLaneOrders {
+            increment: inc4,
+            correction: q4,
+            offset: 0,
+        };
+        loop_fields.run(
+            order,
+            self.nodes,
+            bcs,
+            total,
+            increment,
+            reaction_dt,
+            |inc, q| self.particle_pass(inc, q),
+        );
     }
 
     /// q_i += Σ_p M_p S_pi Σ_j S_pj Δv_j, as in [`full_mass_loop`].

@@ -13,14 +13,11 @@
 //! the slabs of one parity write to disjoint nodes and run in parallel, and a node's sums
 //! arrive in the same order for any thread count.
 
-use super::{center_row, stencil_rows, upper_rows, ConsistentMass, StencilRow, PRODUCT_AHEAD};
-use crate::bcs::GridBcs;
-use crate::dim::{Dim, D3};
-use crate::grid::NodalFields;
+use super::{center_row, stencil_rows, upper_rows, StencilRow, PRODUCT_AHEAD};
+use crate::dim::D3;
 use crate::lanes::F64x4;
 use crate::prefetch::prefetch;
 use crate::scatter::Disjoint;
-use crate::shape::with_window_width;
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -88,120 +85,51 @@ impl Slabs {
 }
 
 /// The loop's padded fields in 3D, node i at `halo + i`, zero off the active nodes between
-/// loops: the current and next increments and the products' sums.
+/// loops: the increment and the products' sums.
 #[derive(Debug, Clone, Default)]
 pub(super) struct FourLaneFields {
-    increments: [Vec<[f64; 4]>; 2],
-    q: Vec<[f64; 4]>,
+    pub increment: Vec<[f64; 4]>,
+    pub q: Vec<[f64; 4]>,
 }
 
 impl FourLaneFields {
     /// Zeroed fields for `len` padded nodes.
     pub(super) fn new(len: usize) -> Self {
         FourLaneFields {
-            increments: std::array::from_fn(|_| vec![[0.0; 4]; len]),
+            increment: vec![[0.0; 4]; len],
             q: vec![[0.0; 4]; len],
         }
     }
 
     /// Bytes held.
     pub(super) fn memory_bytes(&self) -> usize {
-        3 * std::mem::size_of_val(&self.q[..])
+        2 * std::mem::size_of_val(&self.q[..])
     }
 
     /// True when every field is zero, as between loops.
     #[cfg(test)]
     pub(super) fn is_zero(&self) -> bool {
-        self.increments
-            .iter()
-            .chain([&self.q])
+        [&self.increment, &self.q]
+            .into_iter()
             .flatten()
             .all(|v| *v == [0.0; 4])
     }
 }
 
-impl<D: Dim> ConsistentMass<D> {
-    /// [`ConsistentMass::run_loop`] in 3D.
-    pub(super) fn run_loop_3d(
-        &mut self,
-        order: usize,
-        nodes: &NodalFields<D>,
-        bcs: &mut GridBcs,
-        total: &mut [D::Vector],
-        increment: &[D::Vector],
-        reaction_dt: Option<f64>,
-    ) {
-        let (h, n) = (self.halo, nodes.mass.len());
-        let runs = &nodes.active_runs;
-        let fields = &mut self.four_lane;
-        runs.update(&mut fields.increments[0][h..h + n], |i, dv| {
-            for c in 0..D::N {
-                dv[c] = increment[i][c];
-            }
-        });
-        for order_k in 2..=order {
-            let [current, next] = &mut fields.increments;
-            let products = SymmetricProducts {
-                upper: &self.upper,
-                stride: self.stride,
-                halo: h,
-                current,
-            };
-            with_window_width!(self.width, W => products.add::<W>(&self.slabs, &mut fields.q));
-            let add_previous = order_k > 2;
-            let current: &[[f64; 4]] = current;
-            runs.update3(
-                &mut next[h..h + n],
-                total,
-                &mut fields.q[h..h + n],
-                |i, next_i, total_i, q_i| {
-                    let dv = current[h + i];
-                    if add_previous {
-                        for c in 0..D::N {
-                            total_i[c] += dv[c];
-                        }
-                    }
-                    let mut new = dv;
-                    let m = nodes.mass[i];
-                    if m != 0.0 {
-                        let s = -1.0 / m;
-                        for c in 0..4 {
-                            new[c] += s * q_i[c];
-                        }
-                    }
-                    *next_i = new;
-                    *q_i = [0.0; 4];
-                },
-            );
-            bcs.zero_increment(nodes, &mut next[h..h + n], reaction_dt);
-            fields.increments.swap(0, 1);
-        }
-        let last = &fields.increments[0][h..h + n];
-        runs.update(total, |i, t| {
-            for c in 0..D::N {
-                t[c] += last[i][c];
-            }
-        });
-        for field in &mut fields.increments {
-            runs.fill(&mut field[h..h + n], [0.0; 4]);
-        }
-    }
-}
-
 /// One order's q = M̃ Δv over the active nodes.
-struct SymmetricProducts<'a> {
+pub(super) struct SymmetricProducts<'a> {
     /// The upper halves of the stencils, by rank.
-    upper: &'a [StencilRow],
+    pub upper: &'a [StencilRow],
     /// Node strides along y and z.
-    stride: [usize; 2],
-    halo: usize,
+    pub stride: [usize; 2],
+    pub halo: usize,
     /// Δv, padded.
-    current: &'a [[f64; 4]],
+    pub current: &'a [[f64; 4]],
 }
 
 impl SymmetricProducts<'_> {
     /// Adds M̃ Δv to `q` (padded as the increments, zero on entry), slab by slab.
-    fn add<const W: usize>(&self, slabs: &Slabs, q: &mut [[f64; 4]]) {
+    pub(super) fn add<const W: usize>(&self, slabs: &Slabs, q: &mut [[f64; 4]]) {
         assert_eq!(q.len(), self.current.len());
         let q = Disjoint::new(q);
         for parity in &slabs.by_parity {
